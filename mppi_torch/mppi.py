@@ -1,0 +1,137 @@
+"""The MPPI update (paper eq. 3): importance weights, weighted average, warm-start shift.
+
+Pure tensor functions plus a small controller object that keeps the nominal between iterations.
+Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from .samplers import SampleBatch, Sampler
+
+WEIGHTINGS = ("softmax", "minmax")
+NOMINAL_MODES = ("trajectory", "knots")
+
+
+def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "softmax") -> torch.Tensor:
+    """Importance weights over the sample axis: (B, N) -> (B, N), each row sums to 1.
+
+    softmax: w = softmax(-S / lambda), the paper's eq. 3 (invariant to a constant shift of S).
+    minmax:  S is first rescaled to [0, 1] per row, as the reference implementation does, so
+             lambda is relative to the cost spread rather than in cost units.
+    Non-finite costs (a diverged rollout) get weight 0. A row with no finite cost gets all-zero
+    weights, which `MPPIController.update` treats as "keep the nominal".
+    """
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"unknown weighting {weighting!r}; choose one of {WEIGHTINGS}")
+    if not temperature > 0:
+        raise ValueError(f"temperature lambda must be > 0, got {temperature}")
+    finite = torch.isfinite(costs)
+    any_finite = finite.any(dim=-1, keepdim=True)
+    inf = torch.tensor(float("inf"), dtype=costs.dtype, device=costs.device)
+    masked = torch.where(finite, costs, inf)
+    best = torch.where(finite, costs, inf).amin(dim=-1, keepdim=True)
+    best = torch.where(any_finite, best, torch.zeros_like(best))
+    shifted = masked - best
+    if weighting == "minmax":
+        worst = torch.where(finite, costs, -inf).amax(dim=-1, keepdim=True)
+        spread = torch.where(any_finite, worst - best, torch.ones_like(best))
+        shifted = shifted / torch.where(spread > 0, spread, torch.ones_like(spread))
+    logits = -shifted / temperature
+    weights = torch.softmax(logits, dim=-1)
+    return torch.where(any_finite, weights, torch.zeros_like(weights))
+
+
+def weighted_mean(weights: torch.Tensor, values: torch.Tensor) -> torch.Tensor:
+    """Sum over samples of w * x: weights (B, N), values (B, N, ...) -> (B, ...)."""
+    w = weights.reshape(weights.shape + (1,) * (values.ndim - 2)).to(values.dtype)
+    return (w * values).sum(dim=1)
+
+
+def shift_trajectory(trajectory: torch.Tensor) -> torch.Tensor:
+    """Warm start: drop the executed step, repeat the last. (B, H, m) -> (B, H, m)."""
+    return torch.cat([trajectory[:, 1:], trajectory[:, -1:]], dim=1)
+
+
+@dataclass
+class MPPIConfig:
+    num_samples: int = 30
+    temperature: float = 0.1
+    weighting: str = "minmax"
+    nominal_mode: str = "trajectory"
+
+    def validate(self) -> None:
+        if int(self.num_samples) != self.num_samples or self.num_samples < 1:
+            raise ValueError(f"num_samples N must be an integer >= 1, got {self.num_samples}")
+        if not self.temperature > 0:
+            raise ValueError(f"temperature lambda must be > 0, got {self.temperature}")
+        if self.weighting not in WEIGHTINGS:
+            raise ValueError(f"unknown weighting {self.weighting!r}; choose one of {WEIGHTINGS}")
+        if self.nominal_mode not in NOMINAL_MODES:
+            raise ValueError(f"unknown nominal_mode {self.nominal_mode!r}; choose one of {NOMINAL_MODES}")
+
+
+class MPPIController:
+    """B MPPI controllers sharing one sampler; keeps the nominal between iterations.
+
+    nominal_mode 'trajectory' (the paper): the nominal is a full (B, H, m) trajectory, knots are
+    read off it every iteration and the update is the weighted mean of the sampled (clipped)
+    trajectories, u_bar <- u_bar + sum_k w_k (u_k - u_bar). For the Normal sampler without
+    clipping this is exactly eq. 3's u_bar + sum_k w_k eps_k.
+    nominal_mode 'knots': the nominal lives in knot space (B, K, m); the update averages the
+    perturbed knots and the shift re-reads the knots off the shifted trajectory.
+    """
+
+    def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
+        config.validate()
+        self.sampler = sampler
+        self.config = config
+        self.nominal: torch.Tensor | None = None  # (B, H, m) or (B, K, m)
+
+    def reset(self, initial: torch.Tensor, batch_size: int) -> None:
+        """Start from a constant or full initial trajectory: initial (m,) or (H, m) or (B, H, m)."""
+        H, m = self.sampler.horizon, self.sampler.action_dim
+        trajectory = torch.as_tensor(initial).expand(batch_size, H, m).clone()
+        trajectory = self.sampler.clip(trajectory)
+        self.nominal = self.sampler.knots_of(trajectory) if self.config.nominal_mode == "knots" else trajectory
+
+    def nominal_trajectory(self) -> torch.Tensor:
+        """The nominal as a clipped (B, H, m) trajectory."""
+        self._require_reset()
+        if self.config.nominal_mode == "knots":
+            return self.sampler.clip(self.sampler.interpolate(self.nominal))
+        return self.nominal
+
+    def sample(self, generator: torch.Generator | None = None, sigma: torch.Tensor | None = None) -> SampleBatch:
+        """Draw N samples per controller around the nominal: controls (B, N, H, m)."""
+        self._require_reset()
+        knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
+        return self.sampler.sample(knots, self.config.num_samples, generator, sigma)
+
+    def update(self, batch: SampleBatch, costs: torch.Tensor, active: torch.Tensor | None = None) -> torch.Tensor:
+        """Weight the samples by their costs (B, N), update and shift the nominal.
+
+        active: optional (B,) bool; inactive controllers (finished episodes) keep their nominal.
+        Returns the updated trajectory's first action (B, m), to be applied to the plant.
+        """
+        self._require_reset()
+        weights = mppi_weights(costs, self.config.temperature, self.config.weighting)
+        has_weight = weights.sum(dim=1) > 0
+        keep = ~has_weight if active is None else (~has_weight | ~active)
+        if self.config.nominal_mode == "knots":
+            updated = self.nominal + weighted_mean(weights, batch.knots - self.nominal.unsqueeze(1))
+            updated = torch.where(keep[:, None, None], self.nominal, updated)
+            trajectory = self.sampler.clip(self.sampler.interpolate(updated))
+            self.nominal = self.sampler.knots_of(shift_trajectory(trajectory))
+        else:
+            trajectory = self.nominal + weighted_mean(weights, batch.controls - self.nominal.unsqueeze(1))
+            trajectory = self.sampler.clip(torch.where(keep[:, None, None], self.nominal, trajectory))
+            self.nominal = shift_trajectory(trajectory)
+        return trajectory[:, 0]
+
+    def _require_reset(self) -> None:
+        if self.nominal is None:
+            raise RuntimeError("call MPPIController.reset(initial, batch_size) before sampling")

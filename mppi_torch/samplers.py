@@ -1,0 +1,351 @@
+"""Sampling strategies for MPPI as linear maps from knot values to control trajectories.
+
+With the knot times fixed, every strategy of the study is a linear map from K knot values to H
+controls, ``u = basis @ knots`` with ``basis`` an (H, K) matrix:
+
+- Normal: K = H, basis = I (independent Gaussian noise per step; the matmul is skipped);
+- CubicSpline-kK: column j is the cubic spline through the unit vector e_j at the knot times;
+- Bezier-cpK: Bernstein basis B_i^{K-1}(t / (H-1));
+- LinearInterp-wK: piecewise-linear hat functions at the knot indices.
+
+Knot indices are ``round(linspace(0, H-1, K))`` for every strategy: the nominal trajectory is read
+at those steps (paper, section III) and the spline / hat bases are built on the same integer
+times, as the reference implementation does. For H=40, K=4 the knots are exactly 0, 13, 26, 39.
+
+Shapes: B controllers, N samples, H horizon steps, K knots, m action dimensions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import torch
+from torch import nn
+
+SAMPLER_NAMES = ("normal", "cubic", "bezier", "linear")
+SPLINE_BOUNDARY_CONDITIONS = ("not-a-knot", "natural", "clamped")
+
+
+def knot_indices(horizon: int, num_knots: int) -> np.ndarray:
+    """Integer knot steps uniform over [0, H-1], both ends included. Returns (K,) int64."""
+    return np.rint(np.linspace(0.0, horizon - 1, num_knots)).astype(np.int64)
+
+
+def cubic_spline_basis(knot_times: np.ndarray, eval_times: np.ndarray, boundary: str = "not-a-knot") -> np.ndarray:
+    """(T, K) matrix mapping K knot values to the cubic spline evaluated at T times (float64).
+
+    Column j is the spline through e_j. The slopes at the knots are linear in the knot values,
+    ``s = S @ y``; the spline between knots is then the cubic Hermite interpolant of (y, s).
+    Boundary conditions follow scipy.interpolate.CubicSpline, including its special cases:
+    two knots with not-a-knot give a line, three knots with not-a-knot give the interpolating parabola.
+    """
+    if boundary not in SPLINE_BOUNDARY_CONDITIONS:
+        raise ValueError(f"unknown spline boundary condition {boundary!r}; choose one of {SPLINE_BOUNDARY_CONDITIONS}")
+    x = np.asarray(knot_times, dtype=np.float64)
+    t = np.asarray(eval_times, dtype=np.float64)
+    num_knots = x.shape[0]
+    if num_knots < 2 or np.any(np.diff(x) <= 0):
+        raise ValueError(f"cubic spline needs >= 2 strictly increasing knot times, got {x.tolist()}")
+    h = np.diff(x)
+    eye = np.eye(num_knots)
+    # secant slopes d_i = (y_{i+1} - y_i) / h_i as a (K-1, K) linear map of y
+    d = (eye[1:] - eye[:-1]) / h[:, None]
+
+    if num_knots == 2 and boundary == "not-a-knot":
+        slopes = np.vstack([d[0], d[0]])
+    elif num_knots == 3 and boundary == "not-a-knot":
+        # the not-a-knot cubic through three points degenerates to the parabola through them
+        c2 = (d[1] - d[0]) / (x[2] - x[0])
+        slopes = np.vstack([d[0] - c2 * h[0], d[0] + c2 * h[0], d[1] + c2 * h[1]])
+    else:
+        lhs = np.zeros((num_knots, num_knots))
+        rhs = np.zeros((num_knots, num_knots))
+        for i in range(1, num_knots - 1):
+            lhs[i, i - 1] = h[i]
+            lhs[i, i] = 2.0 * (h[i - 1] + h[i])
+            lhs[i, i + 1] = h[i - 1]
+            rhs[i] = 3.0 * (h[i] * d[i - 1] + h[i - 1] * d[i])
+        if boundary == "not-a-knot":
+            lhs[0, 0], lhs[0, 1] = h[1], h[0] + h[1]
+            rhs[0] = ((h[0] + 2.0 * (h[0] + h[1])) * h[1] * d[0] + h[0] ** 2 * d[1]) / (h[0] + h[1])
+            lhs[-1, -2], lhs[-1, -1] = h[-1] + h[-2], h[-2]
+            rhs[-1] = (h[-1] ** 2 * d[-2] + (2.0 * (h[-2] + h[-1]) + h[-1]) * h[-2] * d[-1]) / (h[-2] + h[-1])
+        elif boundary == "natural":
+            lhs[0, 0], lhs[0, 1] = 2.0, 1.0
+            rhs[0] = 3.0 * d[0]
+            lhs[-1, -2], lhs[-1, -1] = 1.0, 2.0
+            rhs[-1] = 3.0 * d[-1]
+        else:  # clamped: zero slope at both ends
+            lhs[0, 0] = 1.0
+            lhs[-1, -1] = 1.0
+        slopes = np.linalg.solve(lhs, rhs)
+
+    segment = np.clip(np.searchsorted(x, t, side="right") - 1, 0, num_knots - 2)
+    width = h[segment]
+    s = (t - x[segment]) / width
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    rows = np.arange(t.shape[0])
+    basis = np.zeros((t.shape[0], num_knots))
+    basis[rows, segment] += h00
+    basis[rows, segment + 1] += h01
+    basis += (h10 * width)[:, None] * slopes[segment] + (h11 * width)[:, None] * slopes[segment + 1]
+    return basis
+
+
+def bezier_basis(num_control_points: int, horizon: int) -> np.ndarray:
+    """(H, K) Bernstein basis B_i^{K-1}(t / (H-1)) for t = 0..H-1 (float64)."""
+    degree = num_control_points - 1
+    tau = np.arange(horizon, dtype=np.float64) / max(horizon - 1, 1)
+    columns = [math.comb(degree, i) * tau**i * (1.0 - tau) ** (degree - i) for i in range(num_control_points)]
+    return np.stack(columns, axis=1)
+
+
+def linear_interp_basis(knot_times: np.ndarray, eval_times: np.ndarray) -> np.ndarray:
+    """(T, K) hat-function basis of piecewise-linear interpolation (float64), as numpy.interp."""
+    x = np.asarray(knot_times, dtype=np.float64)
+    eye = np.eye(x.shape[0])
+    return np.stack([np.interp(eval_times, x, eye[j]) for j in range(x.shape[0])], axis=1)
+
+
+@dataclass
+class SampleBatch:
+    """One iteration's samples.
+
+    controls: (B, N, H, m) clipped control trajectories fed to the rollouts.
+    knots: (B, N, K, m) perturbed knot values (before interpolation and clipping).
+    noise: (B, N, K, m) the Gaussian perturbations, already scaled by sigma.
+    """
+
+    controls: torch.Tensor
+    knots: torch.Tensor
+    noise: torch.Tensor
+
+
+class Sampler(nn.Module):
+    """Base class: a fixed (H, K) basis, the knot steps, per-joint noise scale and actuator limits.
+
+    Buffers (move with ``.to(device, dtype)``): ``basis`` (H, K), ``knot_index`` (K,) long,
+    ``sigma`` (m,), ``u_min`` (m,), ``u_max`` (m,).
+    """
+
+    name: str = "sampler"
+
+    def __init__(
+        self,
+        basis: np.ndarray,
+        knot_index: np.ndarray,
+        sigma: Sequence[float],
+        u_min: Sequence[float],
+        u_max: Sequence[float],
+    ) -> None:
+        super().__init__()
+        sigma_t = torch.as_tensor(np.asarray(sigma, dtype=np.float64))
+        u_min_t = torch.as_tensor(np.asarray(u_min, dtype=np.float64))
+        u_max_t = torch.as_tensor(np.asarray(u_max, dtype=np.float64))
+        if sigma_t.ndim != 1 or sigma_t.shape != u_min_t.shape or sigma_t.shape != u_max_t.shape:
+            raise ValueError(
+                f"sigma, u_min and u_max must be 1-D of one length m; got shapes "
+                f"{tuple(sigma_t.shape)}, {tuple(u_min_t.shape)}, {tuple(u_max_t.shape)}"
+            )
+        if torch.any(sigma_t < 0) or not torch.all(torch.isfinite(sigma_t)):
+            raise ValueError(f"noise sigma must be finite and >= 0, got {sigma_t.tolist()}")
+        if torch.any(u_min_t > u_max_t):
+            raise ValueError(f"u_min must be <= u_max elementwise, got u_min={u_min_t.tolist()} u_max={u_max_t.tolist()}")
+        self.register_buffer("basis", torch.as_tensor(basis, dtype=torch.float64))
+        self.register_buffer("knot_index", torch.as_tensor(knot_index, dtype=torch.long))
+        self.register_buffer("sigma", sigma_t)
+        self.register_buffer("u_min", u_min_t)
+        self.register_buffer("u_max", u_max_t)
+
+    @property
+    def horizon(self) -> int:
+        return int(self.basis.shape[0])
+
+    @property
+    def num_knots(self) -> int:
+        return int(self.basis.shape[1])
+
+    @property
+    def action_dim(self) -> int:
+        return int(self.sigma.shape[0])
+
+    @property
+    def label(self) -> str:
+        """Method name as the paper writes it, e.g. 'CubicSpline-k4'."""
+        return self.name
+
+    def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
+        """Nominal knot values read off a trajectory: (..., H, m) -> (..., K, m)."""
+        return trajectory.index_select(-2, self.knot_index)
+
+    def interpolate(self, knots: torch.Tensor) -> torch.Tensor:
+        """Knot values to the full (unclipped) trajectory: (..., K, m) -> (..., H, m)."""
+        basis = self.basis.to(knots.dtype)
+        return torch.einsum("hk,...km->...hm", basis, knots)
+
+    def clip(self, controls: torch.Tensor) -> torch.Tensor:
+        """Element-wise actuator limits on (..., m)."""
+        return torch.clamp(controls, self.u_min.to(controls.dtype), self.u_max.to(controls.dtype))
+
+    def sample(
+        self,
+        nominal_knots: torch.Tensor,
+        num_samples: int,
+        generator: torch.Generator | None = None,
+        sigma: torch.Tensor | None = None,
+    ) -> SampleBatch:
+        """Perturb nominal knots and map them to clipped trajectories.
+
+        nominal_knots: (B, K, m) on the device/dtype the samples will have.
+        sigma: optional (m,) or (B, m) per-joint noise scale replacing the module's ``sigma``
+            (the tasks switch it with the gait).
+        generator: a ``torch.Generator`` on the nominal's device; seeds the noise explicitly.
+        Returns controls (B, N, H, m), knots and noise (B, N, K, m).
+        """
+        if num_samples < 1:
+            raise ValueError(f"num_samples must be >= 1, got {num_samples}")
+        if nominal_knots.ndim != 3 or nominal_knots.shape[1:] != (self.num_knots, self.action_dim):
+            raise ValueError(
+                f"nominal knots must have shape (B, {self.num_knots}, {self.action_dim}), got {tuple(nominal_knots.shape)}"
+            )
+        batch = nominal_knots.shape[0]
+        scale = self.sigma if sigma is None else torch.as_tensor(sigma)
+        scale = scale.to(device=nominal_knots.device, dtype=nominal_knots.dtype)
+        scale = scale.reshape(-1, 1, 1, self.action_dim) if scale.ndim == 2 else scale
+        eps = torch.randn(
+            (batch, num_samples, self.num_knots, self.action_dim),
+            generator=generator,
+            device=nominal_knots.device,
+            dtype=nominal_knots.dtype,
+        )
+        noise = eps * scale
+        knots = nominal_knots.unsqueeze(1) + noise
+        controls = self.clip(self.interpolate(knots))
+        return SampleBatch(controls=controls, knots=knots, noise=noise)
+
+    def extra_repr(self) -> str:
+        return f"H={self.horizon}, K={self.num_knots}, m={self.action_dim}"
+
+
+class NormalSampler(Sampler):
+    """Independent Gaussian noise at every step (K = H, identity basis)."""
+
+    name = "normal"
+
+    def __init__(self, horizon: int, sigma: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]) -> None:
+        _check_horizon(horizon)
+        super().__init__(np.eye(horizon), np.arange(horizon), sigma, u_min, u_max)
+
+    @property
+    def label(self) -> str:
+        return "Normal"
+
+    def interpolate(self, knots: torch.Tensor) -> torch.Tensor:
+        return knots  # identity basis: skip the matmul
+
+    def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
+        return trajectory
+
+
+class CubicSplineSampler(Sampler):
+    """Gaussian noise at K knots, full trajectory by a cubic spline through them."""
+
+    name = "cubic"
+
+    def __init__(
+        self,
+        horizon: int,
+        num_knots: int,
+        sigma: Sequence[float],
+        u_min: Sequence[float],
+        u_max: Sequence[float],
+        boundary: str = "not-a-knot",
+    ) -> None:
+        _check_knots(horizon, num_knots, "num_knots")
+        index = knot_indices(horizon, num_knots)
+        basis = cubic_spline_basis(index, np.arange(horizon), boundary)
+        super().__init__(basis, index, sigma, u_min, u_max)
+        self.boundary = boundary
+
+    @property
+    def label(self) -> str:
+        return f"CubicSpline-k{self.num_knots}"
+
+
+class BezierSampler(Sampler):
+    """Gaussian noise at K control points read off the nominal, Bernstein-basis reconstruction.
+
+    The curve only passes through its first and last control points, so in trajectory mode the
+    nominal is not reproduced by its own control points: that is the paper's method, kept as is.
+    """
+
+    name = "bezier"
+
+    def __init__(
+        self, horizon: int, num_control_points: int, sigma: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]
+    ) -> None:
+        _check_knots(horizon, num_control_points, "num_control_points")
+        super().__init__(bezier_basis(num_control_points, horizon), knot_indices(horizon, num_control_points), sigma, u_min, u_max)
+
+    @property
+    def label(self) -> str:
+        return f"Bezier-cp{self.num_knots}"
+
+
+class LinearInterpSampler(Sampler):
+    """Gaussian noise at K waypoints (rounded uniform steps), piecewise-linear reconstruction."""
+
+    name = "linear"
+
+    def __init__(
+        self, horizon: int, num_waypoints: int, sigma: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]
+    ) -> None:
+        _check_knots(horizon, num_waypoints, "num_waypoints")
+        index = knot_indices(horizon, num_waypoints)
+        super().__init__(linear_interp_basis(index, np.arange(horizon)), index, sigma, u_min, u_max)
+
+    @property
+    def label(self) -> str:
+        return f"LinearInterp-w{self.num_knots}"
+
+
+def make_sampler(
+    name: str,
+    horizon: int,
+    sigma: Sequence[float],
+    u_min: Sequence[float],
+    u_max: Sequence[float],
+    num_knots: int | None = None,
+    boundary: str = "not-a-knot",
+) -> Sampler:
+    """Build a sampler by its config name ('normal', 'cubic', 'bezier', 'linear')."""
+    if name == "normal":
+        return NormalSampler(horizon, sigma, u_min, u_max)
+    if num_knots is None and name in SAMPLER_NAMES:
+        raise ValueError(f"sampler {name!r} needs num_knots")
+    if name == "cubic":
+        return CubicSplineSampler(horizon, num_knots, sigma, u_min, u_max, boundary)
+    if name == "bezier":
+        return BezierSampler(horizon, num_knots, sigma, u_min, u_max)
+    if name == "linear":
+        return LinearInterpSampler(horizon, num_knots, sigma, u_min, u_max)
+    raise ValueError(f"unknown sampler {name!r}; choose one of {SAMPLER_NAMES}")
+
+
+def _check_horizon(horizon: int) -> None:
+    if int(horizon) != horizon or horizon < 2:
+        raise ValueError(f"horizon H must be an integer >= 2, got {horizon}")
+
+
+def _check_knots(horizon: int, num_knots: int, what: str) -> None:
+    _check_horizon(horizon)
+    if int(num_knots) != num_knots or not 2 <= num_knots <= horizon:
+        raise ValueError(f"{what} K must be an integer with 2 <= K <= H={horizon}, got {num_knots}")
+    if len(set(knot_indices(horizon, num_knots).tolist())) != num_knots:
+        raise ValueError(f"{what} K={num_knots} gives repeated rounded knot steps for H={horizon}")

@@ -1,0 +1,164 @@
+"""Sampler maths against scipy / numpy references, plus shapes, devices, clipping and seeding."""
+
+import numpy as np
+import pytest
+import torch
+from scipy.interpolate import CubicSpline
+
+from mppi_torch.samplers import (
+    BezierSampler,
+    CubicSplineSampler,
+    LinearInterpSampler,
+    NormalSampler,
+    cubic_spline_basis,
+    knot_indices,
+    make_sampler,
+)
+
+H, M = 40, 12
+SIGMA = [0.06, 0.1, 0.1] * 4
+WIDE = ([-100.0] * M, [100.0] * M)
+
+
+def random_knots(num_knots, seed=0):
+    gen = torch.Generator().manual_seed(seed)
+    return torch.randn(3, num_knots, M, generator=gen, dtype=torch.float64)
+
+
+@pytest.mark.parametrize("num_knots", [2, 3, 4, 5, 8, 13, 40])
+@pytest.mark.parametrize("boundary", ["not-a-knot", "natural", "clamped"])
+def test_cubic_spline_matches_scipy(num_knots, boundary):
+    sampler = CubicSplineSampler(H, num_knots, SIGMA, *WIDE, boundary=boundary)
+    knots = random_knots(num_knots)
+    ours = sampler.interpolate(knots).numpy()
+    index = knot_indices(H, num_knots)
+    theirs = CubicSpline(index, knots.numpy(), axis=1, bc_type=boundary)(np.arange(H))
+    np.testing.assert_allclose(ours, theirs, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize("num_knots", [2, 4, 8])
+def test_cubic_spline_passes_through_knots(num_knots):
+    sampler = CubicSplineSampler(H, num_knots, SIGMA, *WIDE)
+    knots = random_knots(num_knots, seed=1)
+    trajectory = sampler.interpolate(knots)
+    torch.testing.assert_close(trajectory[:, sampler.knot_index], knots, atol=1e-10, rtol=0)
+
+
+def test_cubic_basis_reproduces_cubics():
+    """A cubic polynomial is reproduced exactly by a not-a-knot spline with >= 4 knots."""
+    x = np.array([0.0, 3.0, 7.0, 12.0, 20.0])
+    t = np.linspace(0, 20, 57)
+    poly = lambda s: 0.5 - 2.0 * s + 0.3 * s**2 - 0.01 * s**3
+    np.testing.assert_allclose(cubic_spline_basis(x, t) @ poly(x), poly(t), atol=1e-9)
+
+
+@pytest.mark.parametrize("num_waypoints", [2, 3, 7, 10, 40])
+def test_linear_interp_matches_numpy(num_waypoints):
+    sampler = LinearInterpSampler(H, num_waypoints, SIGMA, *WIDE)
+    knots = random_knots(num_waypoints, seed=2)
+    ours = sampler.interpolate(knots).numpy()
+    index = np.rint(np.linspace(0, H - 1, num_waypoints))
+    for b in range(knots.shape[0]):
+        for j in range(M):
+            np.testing.assert_allclose(ours[b, :, j], np.interp(np.arange(H), index, knots[b, :, j].numpy()), atol=1e-12)
+
+
+@pytest.mark.parametrize("num_points", [2, 4, 6])
+def test_bezier_matches_bernstein_sum_and_hits_end_points(num_points):
+    from math import comb
+
+    sampler = BezierSampler(H, num_points, SIGMA, *WIDE)
+    knots = random_knots(num_points, seed=3)
+    ours = sampler.interpolate(knots).numpy()
+    n = num_points - 1
+    direct = np.zeros_like(ours)
+    for t in range(H):
+        tau = t / (H - 1)
+        for i in range(num_points):
+            direct[:, t] += comb(n, i) * tau**i * (1 - tau) ** (n - i) * knots[:, i].numpy()
+    np.testing.assert_allclose(ours, direct, atol=1e-12)
+    np.testing.assert_allclose(ours[:, 0], knots[:, 0].numpy(), atol=1e-12)
+    np.testing.assert_allclose(ours[:, -1], knots[:, -1].numpy(), atol=1e-12)
+    # convex hull: per joint, inside [min, max] of the control points
+    assert np.all(ours <= knots.numpy().max(axis=1, keepdims=True) + 1e-12)
+    assert np.all(ours >= knots.numpy().min(axis=1, keepdims=True) - 1e-12)
+    np.testing.assert_allclose(sampler.basis.sum(dim=1).numpy(), 1.0, atol=1e-12)
+
+
+def test_knot_indices_cover_the_horizon():
+    assert knot_indices(40, 4).tolist() == [0, 13, 26, 39]
+    idx = knot_indices(40, 10)
+    assert idx[0] == 0 and idx[-1] == 39 and np.all(np.diff(idx) > 0)
+
+
+@pytest.mark.parametrize("name,k", [("normal", None), ("cubic", 4), ("bezier", 4), ("linear", 10)])
+def test_shapes_dtype_and_clipping(name, k):
+    u_min, u_max = [-0.5] * M, [0.5] * M
+    sampler = make_sampler(name, H, [1.0] * M, u_min, u_max, num_knots=k).to(torch.float32)
+    nominal = torch.zeros(2, H, M, dtype=torch.float32)
+    batch = sampler.sample(sampler.knots_of(nominal), 7, torch.Generator().manual_seed(0))
+    K = H if k is None else k
+    assert batch.controls.shape == (2, 7, H, M)
+    assert batch.knots.shape == batch.noise.shape == (2, 7, K, M)
+    assert batch.controls.dtype == torch.float32
+    assert batch.controls.max() <= 0.5 and batch.controls.min() >= -0.5
+    assert (batch.controls.abs() == 0.5).any(), "sigma=1 against limits 0.5 should hit the clip"
+
+
+def test_same_seed_same_samples_and_different_seed_differs():
+    sampler = make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4)
+    knots = torch.zeros(1, 4, M, dtype=torch.float64)
+    a = sampler.sample(knots, 5, torch.Generator().manual_seed(42)).controls
+    b = sampler.sample(knots, 5, torch.Generator().manual_seed(42)).controls
+    c = sampler.sample(knots, 5, torch.Generator().manual_seed(43)).controls
+    torch.testing.assert_close(a, b, rtol=0, atol=0)
+    assert not torch.allclose(a, c)
+
+
+def test_normal_noise_has_the_asked_std_per_joint():
+    sampler = NormalSampler(H, SIGMA, *WIDE)
+    knots = torch.zeros(1, H, M, dtype=torch.float64)
+    noise = sampler.sample(knots, 4000, torch.Generator().manual_seed(7)).noise
+    std = noise.reshape(-1, M).std(dim=0)
+    # 160k draws per joint: relative standard error of the std is ~0.18%
+    torch.testing.assert_close(std, torch.tensor(SIGMA, dtype=torch.float64), rtol=0.01, atol=0)
+    assert noise.reshape(-1, M).mean(dim=0).abs().max() < 0.005
+
+
+def test_per_controller_sigma_override():
+    sampler = NormalSampler(H, SIGMA, *WIDE)
+    knots = torch.zeros(2, H, M, dtype=torch.float64)
+    sigma = torch.tensor([[0.0] * M, [1.0] * M], dtype=torch.float64)
+    noise = sampler.sample(knots, 3, torch.Generator().manual_seed(0), sigma=sigma).noise
+    assert noise[0].abs().max() == 0 and noise[1].abs().max() > 0
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+@pytest.mark.gpu
+def test_samples_on_the_nominal_device():
+    sampler = make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4).to("cuda", torch.float32)
+    knots = torch.zeros(2, 4, M, device="cuda")
+    batch = sampler.sample(knots, 8, torch.Generator(device="cuda").manual_seed(0))
+    assert batch.controls.device.type == "cuda"
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(name="cubic", num_knots=1), "2 <= K <= H"),
+        (dict(name="cubic", num_knots=41), "2 <= K <= H"),
+        (dict(name="bezier", num_knots=0), "2 <= K <= H"),
+        (dict(name="spline", num_knots=4), "choose one of"),
+    ],
+)
+def test_bad_sampler_arguments_give_clear_errors(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_sampler(kwargs.pop("name"), H, SIGMA, *WIDE, **kwargs)
+
+
+def test_negative_sigma_and_bad_num_samples_rejected():
+    with pytest.raises(ValueError, match="sigma"):
+        make_sampler("normal", H, [-0.1] * M, *WIDE)
+    sampler = make_sampler("normal", H, SIGMA, *WIDE)
+    with pytest.raises(ValueError, match="num_samples"):
+        sampler.sample(torch.zeros(1, H, M, dtype=torch.float64), 0)
