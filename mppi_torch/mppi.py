@@ -7,6 +7,7 @@ Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import torch
 
@@ -105,7 +106,7 @@ class MPPIController:
             return self.sampler.clip(self.sampler.interpolate(self.nominal))
         return self.nominal
 
-    def sample(self, generator: torch.Generator | None = None, sigma: torch.Tensor | None = None) -> SampleBatch:
+    def sample(self, generator: torch.Generator | Sequence[torch.Generator] | None = None, sigma: torch.Tensor | None = None) -> SampleBatch:
         """Draw N samples per controller around the nominal: controls (B, N, H, m)."""
         self._require_reset()
         knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)

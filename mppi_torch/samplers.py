@@ -197,7 +197,7 @@ class Sampler(nn.Module):
         self,
         nominal_knots: torch.Tensor,
         num_samples: int,
-        generator: torch.Generator | None = None,
+        generator: torch.Generator | Sequence[torch.Generator] | None = None,
         sigma: torch.Tensor | None = None,
     ) -> SampleBatch:
         """Perturb nominal knots and map them to clipped trajectories.
@@ -205,7 +205,8 @@ class Sampler(nn.Module):
         nominal_knots: (B, K, m) on the device/dtype the samples will have.
         sigma: optional (m,) or (B, m) per-joint noise scale replacing the module's ``sigma``
             (the tasks switch it with the gait).
-        generator: a ``torch.Generator`` on the nominal's device; seeds the noise explicitly.
+        generator: a ``torch.Generator`` on the nominal's device, or one per controller (B of
+            them); seeds the noise explicitly.
         Returns controls (B, N, H, m), knots and noise (B, N, K, m).
         """
         if num_samples < 1:
@@ -218,12 +219,15 @@ class Sampler(nn.Module):
         scale = self.sigma if sigma is None else torch.as_tensor(sigma)
         scale = scale.to(device=nominal_knots.device, dtype=nominal_knots.dtype)
         scale = scale.reshape(-1, 1, 1, self.action_dim) if scale.ndim == 2 else scale
-        eps = torch.randn(
-            (batch, num_samples, self.num_knots, self.action_dim),
-            generator=generator,
-            device=nominal_knots.device,
-            dtype=nominal_knots.dtype,
-        )
+        shape = (num_samples, self.num_knots, self.action_dim)
+        like = dict(device=nominal_knots.device, dtype=nominal_knots.dtype)
+        if isinstance(generator, (list, tuple)):
+            # one stream per controller, so a batched episode draws exactly what it would alone
+            if len(generator) != batch:
+                raise ValueError(f"got {len(generator)} generators for B={batch} controllers")
+            eps = torch.stack([torch.randn(shape, generator=g, **like) for g in generator])
+        else:
+            eps = torch.randn((batch,) + shape, generator=generator, **like)
         noise = eps * scale
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))

@@ -162,3 +162,11 @@ def test_negative_sigma_and_bad_num_samples_rejected():
     sampler = make_sampler("normal", H, SIGMA, *WIDE)
     with pytest.raises(ValueError, match="num_samples"):
         sampler.sample(torch.zeros(1, H, M, dtype=torch.float64), 0)
+
+
+def test_one_generator_per_controller_matches_single_controller_draws():
+    sampler = make_sampler("linear", H, SIGMA, *WIDE, num_knots=10)
+    knots = torch.zeros(3, 10, M, dtype=torch.float64)
+    batched = sampler.sample(knots, 4, [torch.Generator().manual_seed(s) for s in (5, 6, 7)]).controls
+    alone = sampler.sample(knots[1:2], 4, torch.Generator().manual_seed(6)).controls
+    torch.testing.assert_close(batched[1:2], alone, rtol=0, atol=0)

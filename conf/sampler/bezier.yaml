@@ -1,0 +1,3 @@
+# Bezier-cpK: noise at K control points, Bernstein reconstruction
+name: bezier
+num_knots: 4

@@ -1,0 +1,4 @@
+# CubicSpline-kK: noise at K knots, cubic spline through them
+name: cubic
+num_knots: 4
+boundary: not-a-knot

@@ -1,0 +1,3 @@
+# LinearInterp-wK: noise at K waypoints, piecewise-linear reconstruction
+name: linear
+num_knots: 10

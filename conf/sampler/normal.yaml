@@ -1,0 +1,3 @@
+# Normal: independent Gaussian noise at every one of the H steps
+name: normal
+num_knots: null

@@ -1,0 +1,19 @@
+# Flat-ground walking, 1 m straight ahead (reference study's walk_straight)
+name: walk_straight
+scene: flat
+waypoints:
+  - {position: [0.0, 0.0, 0.27], cmd_vel: [0.0, 0.0], gait: in_place, wait_steps: 0, threshold: 0.2}
+  - {position: [1.0, 0.0, 0.27], cmd_vel: [0.2, 0.0], gait: walk_fast, wait_steps: 0, threshold: 0.2}
+  - {position: [1.0, 0.0, 0.27], cmd_vel: [0.0, 0.0], gait: in_place, wait_steps: 0, threshold: 0.2}
+cost:
+  position_l1: [300.0, 300.0, 500.0]
+  orientation: 400000.0
+  joint_position: 800.0
+  base_linear_velocity: [1.0, 0.0001, 0.0001]
+  base_angular_velocity: [0.0001, 0.0001, 0.0001]
+  joint_velocity: 0.1
+  torque: 0.001
+fall_tilt_deg: 60.0
+# the reference plans with pyramidal cones and contact override, simulates with elliptic cones
+planner_model: {cone: pyramidal, impratio: 100.0, kp: 55.0, kv: 3.0, contact_override: true}
+plant_model: {cone: elliptic, impratio: 100.0, kp: 55.0, kv: 3.0, contact_override: false}

@@ -1,0 +1,191 @@
+"""Typed configuration schemas (registered in Hydra's ConfigStore) and their value checks.
+
+Hydra rejects unknown groups/keys and wrong types by itself (the schemas make that possible);
+`validate_run_config` adds the value checks a schema cannot express (K > H, N < 1, sigma < 0, ...)
+and raises `ConfigError` with a message naming the bad value and the valid choices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional
+
+from omegaconf import MISSING
+
+SCENES = ("flat", "stairs", "big_box")
+CONES = ("pyramidal", "elliptic")
+BACKENDS = ("cpu", "warp")
+
+
+class ConfigError(ValueError):
+    """A configuration value is out of range; the message names it and the valid choices."""
+
+
+@dataclass
+class WaypointConfig:
+    position: List[float] = MISSING  # world (x, y, z) goal for the trunk
+    cmd_vel: List[float] = field(default_factory=lambda: [0.0, 0.0])  # body-frame (vx, vy)
+    gait: str = "in_place"
+    wait_steps: int = 0  # control steps to stay within the threshold before moving on
+    threshold: float = 0.2  # m, distance at which the waypoint counts as reached
+
+
+@dataclass
+class CostWeightsConfig:
+    """Per-step cost weights, one named entry per term (reference study's per-task values)."""
+
+    position_l1: List[float] = field(default_factory=lambda: [300.0, 300.0, 500.0])
+    orientation: float = 400000.0  # on (1 - |<q, q_ref>|)^2
+    joint_position: float = 800.0
+    base_linear_velocity: List[float] = field(default_factory=lambda: [1.0, 1e-4, 1e-4])  # body frame
+    base_angular_velocity: List[float] = field(default_factory=lambda: [1e-4, 1e-4, 1e-4])
+    joint_velocity: float = 0.1
+    torque: float = 0.001  # on the PD torque kp (u - q) - kd qdot, squared
+    torque_kp: float = 50.0
+    torque_kd: float = 3.0
+
+
+@dataclass
+class ModelConfig:
+    """Physics options of one model (planning model or plant)."""
+
+    cone: str = "pyramidal"
+    impratio: float = 100.0
+    kp: float = 55.0
+    kv: float = 3.0
+    timestep: float = 0.01
+    contact_override: bool = False  # MuJoCo's enableflags override: friction 1, margin 0
+    override_solref: List[float] = field(default_factory=lambda: [0.02, 1.0])
+    terrain_friction: float = 1.0
+
+
+@dataclass
+class TaskConfig:
+    name: str = MISSING
+    scene: str = MISSING
+    waypoints: List[WaypointConfig] = MISSING
+    cost: CostWeightsConfig = field(default_factory=CostWeightsConfig)
+    # per-gait joint noise (hip, thigh, calf), repeated for the four legs
+    noise_sigma: Dict[str, List[float]] = field(
+        default_factory=lambda: {
+            "in_place": [0.06, 0.1, 0.1],
+            "walk": [0.06, 0.1, 0.1],
+            "walk_fast": [0.06, 0.1, 0.1],
+            "trot": [0.06, 0.2, 0.2],
+        }
+    )
+    initial_nominal: List[float] = field(default_factory=lambda: [-0.3, 1.34, -2.83, 0.3, 1.34, -2.83] * 2)
+    start_keyframe: str = "sit"
+    orientation_pitch: bool = True  # the reference points the trunk at the goal in yaw and pitch
+    orientation_min_distance: float = 0.1  # closer than this the reference orientation is upright
+    fall_tilt_deg: float = 60.0
+    planner_model: ModelConfig = field(default_factory=lambda: ModelConfig(contact_override=True))
+    plant_model: ModelConfig = field(default_factory=lambda: ModelConfig(cone="elliptic"))
+
+
+@dataclass
+class SamplerConfig:
+    name: str = "cubic"
+    num_knots: Optional[int] = 4  # knots / control points / waypoints; ignored by 'normal'
+    boundary: str = "not-a-knot"  # cubic spline end condition
+
+
+@dataclass
+class BackendConfig:
+    name: str = "cpu"
+    nthread: Optional[int] = None  # CPU rollout threads; None = one per core
+    device: str = "cpu"  # torch device for sampling, costs and the update
+    dtype: str = "float64"
+
+
+@dataclass
+class MPPISettings:
+    num_samples: int = 30
+    horizon: int = 40
+    temperature: float = 0.1
+    weighting: str = "minmax"
+    nominal_mode: str = "trajectory"
+
+
+@dataclass
+class RunConfig:
+    task: TaskConfig = MISSING
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    backend: BackendConfig = field(default_factory=BackendConfig)
+    mppi: MPPISettings = field(default_factory=MPPISettings)
+    seed: int = 0
+    max_steps: int = 4000
+    num_episodes: int = 1
+    progress: bool = True
+    save_trace: bool = True
+    output_dir: Optional[str] = None  # None: Hydra's run directory
+
+
+def register_schemas() -> None:
+    """Put the schemas into Hydra's ConfigStore (called by the app, not at import)."""
+    from hydra.core.config_store import ConfigStore
+
+    store = ConfigStore.instance()
+    store.store(name="run_schema", node=RunConfig)
+    store.store(group="task", name="task_schema", node=TaskConfig)
+    store.store(group="sampler", name="sampler_schema", node=SamplerConfig)
+    store.store(group="backend", name="backend_schema", node=BackendConfig)
+
+
+def validate_run_config(cfg: Any) -> None:
+    """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
+    from .gait import GAITS
+    from .samplers import SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
+    from .mppi import NOMINAL_MODES, WEIGHTINGS
+
+    m = cfg.mppi
+    _check(m.num_samples >= 1, f"mppi.num_samples N={m.num_samples} must be >= 1")
+    _check(m.horizon >= 2, f"mppi.horizon H={m.horizon} must be >= 2")
+    _check(m.temperature > 0, f"mppi.temperature lambda={m.temperature} must be > 0")
+    _check(m.weighting in WEIGHTINGS, f"mppi.weighting={m.weighting!r}; valid: {list(WEIGHTINGS)}")
+    _check(m.nominal_mode in NOMINAL_MODES, f"mppi.nominal_mode={m.nominal_mode!r}; valid: {list(NOMINAL_MODES)}")
+
+    s = cfg.sampler
+    _check(s.name in SAMPLER_NAMES, f"sampler.name={s.name!r}; valid: {list(SAMPLER_NAMES)}")
+    if s.name != "normal":
+        _check(s.num_knots is not None, f"sampler {s.name!r} needs sampler.num_knots (2 <= K <= H={m.horizon})")
+        _check(
+            2 <= s.num_knots <= m.horizon,
+            f"sampler.num_knots K={s.num_knots} must satisfy 2 <= K <= H={m.horizon}",
+        )
+    _check(
+        s.boundary in SPLINE_BOUNDARY_CONDITIONS,
+        f"sampler.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}",
+    )
+
+    b = cfg.backend
+    _check(b.name in BACKENDS, f"backend.name={b.name!r}; valid: {list(BACKENDS)}")
+    _check(b.nthread is None or b.nthread >= 1, f"backend.nthread={b.nthread} must be >= 1")
+    _check(b.dtype in ("float32", "float64"), f"backend.dtype={b.dtype!r}; valid: ['float32', 'float64']")
+
+    t = cfg.task
+    _check(t.scene in SCENES, f"task.scene={t.scene!r}; valid: {list(SCENES)}")
+    _check(len(t.waypoints) >= 1, "task.waypoints must hold at least one waypoint")
+    for i, wp in enumerate(t.waypoints):
+        _check(len(wp.position) == 3, f"task.waypoints[{i}].position={list(wp.position)} must have 3 values")
+        _check(len(wp.cmd_vel) == 2, f"task.waypoints[{i}].cmd_vel={list(wp.cmd_vel)} must have 2 values (vx, vy)")
+        _check(wp.gait in GAITS, f"task.waypoints[{i}].gait={wp.gait!r}; valid: {sorted(GAITS)}")
+        _check(wp.gait in t.noise_sigma, f"task.noise_sigma has no entry for gait {wp.gait!r} (has {sorted(t.noise_sigma)})")
+        _check(wp.wait_steps >= 0, f"task.waypoints[{i}].wait_steps={wp.wait_steps} must be >= 0")
+        _check(wp.threshold > 0, f"task.waypoints[{i}].threshold={wp.threshold} must be > 0")
+    for gait, sigma in t.noise_sigma.items():
+        _check(len(sigma) in (3, 12), f"task.noise_sigma.{gait} must have 3 (hip, thigh, calf) or 12 values, got {len(sigma)}")
+        _check(all(v >= 0 for v in sigma), f"task.noise_sigma.{gait}={list(sigma)}: sigma must be >= 0")
+    _check(len(t.initial_nominal) in (3, 12), f"task.initial_nominal must have 3 or 12 values, got {len(t.initial_nominal)}")
+    for which in ("planner_model", "plant_model"):
+        model = t[which] if hasattr(t, "__getitem__") else getattr(t, which)
+        _check(model.cone in CONES, f"task.{which}.cone={model.cone!r}; valid: {list(CONES)}")
+        _check(model.timestep > 0, f"task.{which}.timestep={model.timestep} must be > 0")
+        _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
+    _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
+    _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
+
+
+def _check(ok: bool, message: str) -> None:
+    if not ok:
+        raise ConfigError(message)

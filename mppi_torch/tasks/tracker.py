@@ -1,0 +1,120 @@
+"""Waypoint progression, references for the cost, success and fall, for B episodes at once.
+
+The progression follows the reference study: a waypoint is "reached" on each control step the
+trunk is within its threshold; after `wait_steps` further such steps the next waypoint becomes
+the goal (and its gait and noise level take over); the task succeeds when the last waypoint's
+wait has elapsed. The reference orientation points the trunk at the goal (yaw, and pitch when
+`orientation_pitch`), and is upright when close to the goal or while waiting there.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..config import TaskConfig
+from ..gait import GaitReference, get_gait, make_gait_table
+
+
+def heading_quaternion(direction: np.ndarray, with_pitch: bool) -> np.ndarray:
+    """wxyz quaternion yawing (and pitching) the body x-axis onto `direction` (B, 3) -> (B, 4)."""
+    yaw = np.arctan2(direction[:, 1], direction[:, 0])
+    pitch = -np.arctan2(direction[:, 2], np.hypot(direction[:, 0], direction[:, 1])) if with_pitch else 0.0 * yaw
+    cy, sy, cp, sp = np.cos(yaw / 2), np.sin(yaw / 2), np.cos(pitch / 2), np.sin(pitch / 2)
+    # q_yaw(z) * q_pitch(y)
+    return np.stack([cy * cp, -sy * sp, cy * sp, sy * cp], axis=1)
+
+
+def tilt_cosine(quat: np.ndarray) -> np.ndarray:
+    """z-component of the body z-axis in the world, (B, 4) wxyz -> (B,): 1 upright, < 0 upside down."""
+    return 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
+
+
+class WaypointTracker:
+    """Task state of B episodes; all arrays are numpy on the host (a few numbers per episode)."""
+
+    def __init__(self, task: TaskConfig, batch_size: int, dt: float = 0.01) -> None:
+        self.task = task
+        self.batch_size = batch_size
+        self.positions = np.array([list(w.position) for w in task.waypoints], dtype=np.float64)
+        self.cmd_vel = np.array([list(w.cmd_vel) for w in task.waypoints], dtype=np.float64)
+        self.wait = np.array([int(w.wait_steps) for w in task.waypoints])
+        self.threshold = np.array([float(w.threshold) for w in task.waypoints])
+        self.gait_names = sorted({w.gait for w in task.waypoints})
+        self.gait_of_waypoint = np.array([self.gait_names.index(w.gait) for w in task.waypoints])
+        self.gaits = [GaitReference(make_gait_table(get_gait(name))) for name in self.gait_names]
+        self.sigma_of_gait = np.stack([np.resize(np.asarray(task.noise_sigma[g], dtype=np.float64), 12) for g in self.gait_names])
+        self.cos_fall = math.cos(math.radians(task.fall_tilt_deg))
+        self.reset()
+
+    def reset(self) -> None:
+        B = self.batch_size
+        self.goal_index = np.zeros(B, dtype=np.int64)
+        self.elapsed = np.zeros(B, dtype=np.int64)
+        self.timer_done = np.zeros(B, dtype=bool)
+        self.waiting = np.zeros(B, dtype=bool)
+        self.success = np.zeros(B, dtype=bool)
+        self.fallen = np.zeros(B, dtype=bool)
+        self.success_step = np.full(B, -1, dtype=np.int64)
+        # each gait keeps its own phase counter, advanced only while it is in use
+        self.phase = np.zeros((B, len(self.gait_names)), dtype=np.int64)
+
+    @property
+    def current_gait(self) -> np.ndarray:
+        return self.gait_of_waypoint[self.goal_index]
+
+    def references(self, qpos: np.ndarray, horizon: int) -> dict[str, np.ndarray]:
+        """Cost references and noise scale for the coming MPPI iteration.
+
+        qpos: (B, 19) current plant state. Returns joint_ref (B, H, 24), goal_pos (B, 3),
+        quat_ref (B, 4), base_vel_ref (B, 6), sigma (B, 12).
+        """
+        B = self.batch_size
+        goal = self.positions[self.goal_index]
+        direction = goal - qpos[:, :3]
+        far = (np.linalg.norm(direction, axis=1) > self.task.orientation_min_distance) & ~self.waiting
+        quat_ref = np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (B, 1))
+        if far.any():
+            quat_ref[far] = heading_quaternion(direction[far], self.task.orientation_pitch)
+        base_vel_ref = np.zeros((B, 6))
+        base_vel_ref[:, :2] = self.cmd_vel[self.goal_index]
+        gait = self.current_gait
+        joint_ref = np.stack([self.gaits[g].window(int(self.phase[b, g]), horizon) for b, g in enumerate(gait)])
+        return {
+            "joint_ref": joint_ref,
+            "goal_pos": goal,
+            "quat_ref": quat_ref,
+            "base_vel_ref": base_vel_ref,
+            "sigma": self.sigma_of_gait[gait],
+        }
+
+    def advance_phase(self, active: np.ndarray) -> None:
+        """Roll the gait in use by one control step (active episodes only)."""
+        rows = np.nonzero(active)[0]
+        self.phase[rows, self.current_gait[rows]] += 1
+
+    def after_step(self, qpos: np.ndarray, step: int, active: np.ndarray) -> None:
+        """Update progression, success and fall from the plant state after control step `step`."""
+        finite = np.all(np.isfinite(qpos), axis=1)
+        self.fallen |= active & (~finite | (tilt_cosine(np.nan_to_num(qpos[:, 3:7])) < self.cos_fall))
+        last = len(self.positions) - 1
+        for b in np.nonzero(active & ~self.fallen & ~self.success)[0]:
+            i = self.goal_index[b]
+            if np.linalg.norm(self.positions[i] - qpos[b, :3]) >= self.threshold[i]:
+                continue
+            # the reference's timer: counts up to the wait, then reports done on the next call
+            if self.elapsed[b] < self.wait[i]:
+                self.elapsed[b] += 1
+            else:
+                self.timer_done[b] = True
+            if i < last and self.timer_done[b]:
+                self.goal_index[b] = i + 1
+                self.elapsed[b] = 0
+                self.timer_done[b] = False
+                self.waiting[b] = False
+            elif i == last and self.timer_done[b]:
+                self.success[b] = True
+                self.success_step[b] = step + 1
+            else:
+                self.waiting[b] = True
