@@ -1,0 +1,232 @@
+"""Terrain and full scenes (terrain + Go1) as ``mujoco.MjSpec``.
+
+All terrain geoms are static world geoms with ``contype=1, conaffinity=2`` so
+they collide with the robot (``contype=2, conaffinity=1``, see
+:mod:`mppi_torch.robots.go1`) but never with each other.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from mppi_torch.robots.go1 import build_go1
+
+TERRAIN_CONTYPE = 1
+TERRAIN_CONAFFINITY = 2
+
+
+def _terrain_geom(spec: mujoco.MjSpec, friction: float, **attrs) -> mujoco.MjsGeom:
+    if not friction >= 0:
+        raise ValueError(f"friction={friction!r} must be >= 0")
+    geom = spec.worldbody.add_geom(**attrs)
+    geom.contype = TERRAIN_CONTYPE
+    geom.conaffinity = TERRAIN_CONAFFINITY
+    geom.friction = [friction, 0.005, 0.0001]
+    return geom
+
+
+def add_flat_ground(spec: mujoco.MjSpec, friction: float = 1.0) -> mujoco.MjsGeom:
+    """Add an infinite plane "floor" at z = 0 (size 0 renders as infinite)."""
+    return _terrain_geom(
+        spec, friction, name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.0, 0.0, 0.05], rgba=[0.5, 0.55, 0.6, 1.0],
+    )
+
+
+# Rounding to 1e-12 m makes 1.1 + 9 * 0.2 exactly 2.9, so edges land on the stated numbers.
+_DECIMALS = 12
+
+
+def _riser_xs(first_riser_x: float, tread_depth: float, num_risers: int) -> np.ndarray:
+    """(num_risers,) x of each riser face."""
+    return np.round(first_riser_x + tread_depth * np.arange(num_risers), _DECIMALS)
+
+
+@dataclass(frozen=True)
+class StairsGeometry:
+    """Staircase along +x, centred on y = 0.
+
+    Step i (0-based) spans x in ``[x_starts[i], x_ends[i])`` with top
+    ``(i + 1) * riser_height``; the last step is the landing ending at ``landing_end_x``.
+    """
+
+    num_risers: int
+    riser_height: float
+    tread_depth: float
+    width: float
+    first_riser_x: float
+    landing_end_x: float
+
+    @property
+    def x_starts(self) -> np.ndarray:
+        """(num_risers,) x of each riser face."""
+        return _riser_xs(self.first_riser_x, self.tread_depth, self.num_risers)
+
+    @property
+    def x_ends(self) -> np.ndarray:
+        """(num_risers,) x where each step's top ends."""
+        return np.append(self.x_starts[1:], self.landing_end_x)
+
+    @property
+    def tops(self) -> np.ndarray:
+        """(num_risers,) top height of each step (m)."""
+        return np.round(self.riser_height * np.arange(1, self.num_risers + 1), _DECIMALS)
+
+    def height_at(self, x: np.ndarray | float) -> np.ndarray:
+        """Terrain top height (m) at x (any shape); 0 off the stairs (ignores y)."""
+        return stairs_height_at(
+            x, num_risers=self.num_risers, riser_height=self.riser_height,
+            tread_depth=self.tread_depth, first_riser_x=self.first_riser_x,
+            landing_end_x=self.landing_end_x,
+        )
+
+
+def _validate_stairs(num_risers: int, riser_height: float, tread_depth: float,
+                     first_riser_x: float, landing_end_x: float, width: float = 1.0) -> None:
+    if not (isinstance(num_risers, (int, np.integer)) and num_risers >= 1):
+        raise ValueError(f"num_risers={num_risers!r} must be an integer >= 1")
+    for name, val in (("riser_height", riser_height), ("tread_depth", tread_depth), ("width", width)):
+        if not val > 0:
+            raise ValueError(f"{name}={val!r} must be > 0")
+    last_start = first_riser_x + (num_risers - 1) * tread_depth
+    if not landing_end_x > last_start:
+        raise ValueError(
+            f"landing_end_x={landing_end_x!r} must exceed the last riser's x={last_start!r}"
+        )
+
+
+def stairs_height_at(
+    x: np.ndarray | float,
+    *,
+    num_risers: int = 10,
+    riser_height: float = 0.15,
+    tread_depth: float = 0.2,
+    width: float = 1.5,
+    first_riser_x: float = 1.1,
+    landing_end_x: float = 3.5,
+) -> np.ndarray:
+    """Top height of the staircase from :func:`add_stairs` at x (any shape), 0 off it.
+
+    A point exactly on a riser face counts as on the upper step. ``width`` is
+    accepted so callers can pass the same keyword set as :func:`add_stairs`.
+    """
+    _validate_stairs(num_risers, riser_height, tread_depth, first_riser_x, landing_end_x, width)
+    x = np.asarray(x, dtype=np.float64)
+    # Same riser positions as the geoms, so the lookup agrees with the model at edges.
+    starts = _riser_xs(first_riser_x, tread_depth, num_risers)
+    step = np.searchsorted(starts, x, side="right")  # 1-based index of the step under x
+    on = (step >= 1) & (x < landing_end_x)
+    return np.where(on, np.round(step * riser_height, _DECIMALS), 0.0)
+
+
+def add_stairs(
+    spec: mujoco.MjSpec,
+    *,
+    num_risers: int = 10,
+    riser_height: float = 0.15,
+    tread_depth: float = 0.2,
+    width: float = 1.5,
+    first_riser_x: float = 1.1,
+    landing_end_x: float = 3.5,
+    friction: float = 1.0,
+) -> StairsGeometry:
+    """Add solid step boxes "stair_0".."stair_{n-1}" (the last is the landing).
+
+    Each box rests on z = 0, so there are no gaps under treads to snag a foot.
+    Defaults: 10 risers of 0.15 m, 0.2 m treads from x = 1.1 m, landing at
+    1.5 m from x = 2.9 to 3.5 m, 1.5 m wide.
+    """
+    _validate_stairs(num_risers, riser_height, tread_depth, first_riser_x, landing_end_x, width)
+    geo = StairsGeometry(num_risers, riser_height, tread_depth, width, first_riser_x, landing_end_x)
+    for i, (x0, x1, top) in enumerate(zip(geo.x_starts, geo.x_ends, geo.tops)):
+        _terrain_geom(
+            spec, friction, name=f"stair_{i}", type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[(x1 - x0) / 2, width / 2, top / 2],
+            pos=[(x0 + x1) / 2, 0.0, top / 2],
+            rgba=[0.6, 0.5, 0.4, 1.0],
+        )
+    return geo
+
+
+def add_big_box(
+    spec: mujoco.MjSpec,
+    *,
+    center: Sequence[float] = (1.0, 0.0),
+    size: Sequence[float] = (0.8, 0.8, 0.35),
+    friction: float = 1.0,
+) -> mujoco.MjsGeom:
+    """Add a static box "big_box" of full extents ``size`` resting on z = 0 at (x, y) ``center``."""
+    if len(center) != 2:
+        raise ValueError(f"center={center!r} must be (x, y)")
+    if len(size) != 3 or not all(v > 0 for v in size):
+        raise ValueError(f"size={size!r} must be 3 positive full extents (x, y, z)")
+    half = [v / 2 for v in size]
+    return _terrain_geom(
+        spec, friction, name="big_box", type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=half, pos=[center[0], center[1], half[2]], rgba=[0.6, 0.5, 0.4, 1.0],
+    )
+
+
+def _no_terrain(spec: mujoco.MjSpec, friction: float) -> None:
+    """Flat scene: the ground plane alone."""
+
+
+def _add_stairs_default(spec: mujoco.MjSpec, friction: float) -> None:
+    add_stairs(spec, friction=friction)
+
+
+def _add_big_box_default(spec: mujoco.MjSpec, friction: float) -> None:
+    add_big_box(spec, friction=friction)
+
+
+SCENES: dict[str, Callable[[mujoco.MjSpec, float], None]] = {
+    "flat": _no_terrain,
+    "stairs": _add_stairs_default,
+    "big_box": _add_big_box_default,
+}
+
+
+def _add_viewing(spec: mujoco.MjSpec) -> None:
+    """Light plus a side-on camera "tracking" that follows the trunk's subtree COM."""
+    spec.worldbody.add_light(
+        name="sun", pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, diffuse=[0.8, 0.8, 0.8],
+    )
+    # Camera looks along its -z axis; build the frame from x = +x_world and a
+    # y axis tilted up so the view points toward +y and slightly down.
+    xaxis = np.array([1.0, 0.0, 0.0])
+    yaxis = np.array([0.0, 0.3, 1.0]) / np.linalg.norm([0.0, 0.3, 1.0])
+    zaxis = np.cross(xaxis, yaxis)
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.stack([xaxis, yaxis, zaxis], axis=1).ravel())
+    spec.body("trunk").add_camera(
+        name="tracking", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+        pos=[0.0, -2.0, 0.6], quat=quat.tolist(),
+    )
+
+
+def build_scene(scene: str, *, terrain_friction: float = 1.0, **robot_kwargs: Any) -> mujoco.MjSpec:
+    """Flat ground + the named terrain + Go1 (+ light and "tracking" camera).
+
+    Args:
+        scene: one of ``SCENES`` ("flat", "stairs", "big_box").
+        terrain_friction: sliding friction of all terrain geoms.
+        **robot_kwargs: forwarded to :func:`mppi_torch.robots.go1.build_go1`.
+
+    Raises:
+        ValueError: unknown scene name.
+    """
+    if scene not in SCENES:
+        raise ValueError(f"unknown scene {scene!r}; choose one of {sorted(SCENES)}")
+    spec = mujoco.MjSpec()
+    spec.modelname = f"go1_{scene}"
+    spec.compiler.degree = False  # everything in this package is in radians
+    add_flat_ground(spec, friction=terrain_friction)
+    SCENES[scene](spec, terrain_friction)
+    build_go1(spec, **robot_kwargs)
+    _add_viewing(spec)
+    return spec
