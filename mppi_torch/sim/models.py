@@ -9,7 +9,12 @@ from ..scenes import build_scene
 
 
 def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
-    """The Go1 in `scene` with the physics options of `model` (cone, gains, override, ...)."""
+    """The Go1 in `scene` with the physics options of `model` (cone, gains, override, ...).
+
+    The contact override is baked into the geoms rather than set as MuJoCo's enable flag:
+    the same trajectories on the CPU, and the one form MuJoCo Warp accepts, so both backends
+    plan with one model.
+    """
     spec = build_scene(
         scene,
         kp=model.kp,
@@ -18,6 +23,7 @@ def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
         impratio=model.impratio,
         timestep=model.timestep,
         contact_override=model.contact_override,
+        override_mode="geoms",
         override_solref=tuple(model.override_solref),
         terrain_friction=model.terrain_friction,
     )
