@@ -154,7 +154,7 @@ def run_episodes(
         ep_trace = {k: v[b, :n] for k, v in trace.items()}
         success = bool(tracker.success[b])
         metrics = episode_metrics(
-            success, "" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
+            success, "none" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
             ep_trace["iter_ms"], ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
         results.append(EpisodeResult(seed=int(seed), metrics=metrics, trace=ep_trace))

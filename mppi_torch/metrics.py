@@ -6,7 +6,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-FAILURE_REASONS = ("", "fell", "diverged", "timeout", "error")
+FAILURE_REASONS = ("none", "fell", "diverged", "timeout", "error")
 
 
 @dataclass

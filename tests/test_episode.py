@@ -1,0 +1,62 @@
+"""Short real closed-loop episodes on the CPU backend, through the library and through mppi-run."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mppi_torch.app import compose_config
+from mppi_torch.episode import run_episodes
+
+SHORT = ["max_steps=30", "mppi.num_samples=6", "mppi.horizon=12", "sampler.num_knots=3", "backend.nthread=2"]
+
+
+def test_short_episode_runs_and_reports_finite_metrics():
+    cfg = compose_config(SHORT)
+    (result,) = run_episodes(cfg, [0])
+    m = result.metrics
+    assert m.steps_run == 30 and not m.success and m.failure_reason == "timeout" and m.steps_to_goal == 30
+    for value in (m.ms_per_iter_mean, m.ms_per_iter_std, m.action_rate, m.torque_rms):
+        assert np.isfinite(value) and value >= 0
+    assert m.ms_per_iter_mean > 0 and m.torque_rms > 0
+    assert result.trace["qpos"].shape == (30, 19) and result.trace["ctrl"].shape == (30, 12)
+    # the robot starts sitting (trunk at 0.08 m) and the controller lifts it
+    assert result.trace["qpos"][-1, 2] > result.trace["qpos"][0, 2] + 0.03
+
+
+def test_batched_episodes_equal_single_episodes():
+    cfg = compose_config(SHORT + ["max_steps=15"])
+    batched = run_episodes(cfg, [3, 4])
+    alone = run_episodes(cfg, [4])
+    np.testing.assert_array_equal(batched[1].trace["qpos"], alone[0].trace["qpos"])
+    np.testing.assert_array_equal(batched[1].trace["ctrl"], alone[0].trace["ctrl"])
+    assert not np.array_equal(batched[0].trace["ctrl"], batched[1].trace["ctrl"])
+
+
+@pytest.mark.parametrize("task", ["stairs", "big_box"])
+def test_other_tasks_run_a_few_steps(task):
+    cfg = compose_config(SHORT + [f"task={task}", "max_steps=5", "sampler=bezier", "sampler.num_knots=4"])
+    (result,) = run_episodes(cfg, [0])
+    assert result.metrics.steps_run == 5
+
+
+def test_mppi_run_writes_results_config_and_trace(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "mppi_torch.app", *SHORT, "max_steps=10", f"output_dir={out}", "progress=false",
+         f"hydra.run.dir={tmp_path / 'hydra'}"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "walk_straight CubicSpline-k3 seed=0" in proc.stdout
+    rows = json.loads((out / "results.json").read_text())
+    table = pd.read_csv(out / "results.csv")
+    assert len(rows) == 1 and len(table) == 1
+    assert table.loc[0, "method"] == "CubicSpline-k3" and table.loc[0, "steps_run"] == 10
+    assert not table.isna().any().any(), "no NaN in a results table"
+    assert "num_samples: 6" in (out / "config.yaml").read_text()
+    trace = np.load(out / "trace_seed0.npz")
+    assert trace["qpos"].shape == (10, 19)
