@@ -13,7 +13,7 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import ConfigError, RunConfig, register_schemas, validate_run_config
+from .config import ConfigError, RunConfig, SamplerConfig, register_schemas, validate_run_config
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
@@ -34,11 +34,11 @@ def compose_config(overrides: Sequence[str] = ()) -> RunConfig:
         return to_run_config(compose(config_name="config", overrides=list(overrides)))
 
 
-def sampler_label(cfg: RunConfig) -> str:
-    """The paper's name of the configured method, e.g. 'CubicSpline-k4'."""
-    k = cfg.sampler.num_knots
+def sampler_label(sampler: SamplerConfig) -> str:
+    """The paper's name of a method, e.g. 'CubicSpline-k4'."""
+    k = sampler.num_knots
     return {"normal": "Normal", "cubic": f"CubicSpline-k{k}", "bezier": f"Bezier-cp{k}", "linear": f"LinearInterp-w{k}"}[
-        cfg.sampler.name
+        sampler.name
     ]
 
 
@@ -51,7 +51,7 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
     from .io import write_json, write_npz, write_text
 
     seeds = [cfg.seed + i for i in range(cfg.num_episodes)]
-    bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {sampler_label(cfg)}", unit="step", disable=not cfg.progress)
+    bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {sampler_label(cfg.sampler)}", unit="step", disable=not cfg.progress)
 
     def progress(step: int, active) -> None:
         bar.update(1)
@@ -66,9 +66,9 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
     for result in results:
         row = {
             "task": cfg.task.name,
-            "method": sampler_label(cfg),
-            "sampler": cfg.sampler.name,
-            "num_knots": cfg.sampler.num_knots if cfg.sampler.name != "normal" else cfg.mppi.horizon,
+            "method": sampler_label(result.sampler),
+            "sampler": result.sampler.name,
+            "num_knots": result.sampler.num_knots if result.sampler.name != "normal" else cfg.mppi.horizon,
             "seed": result.seed,
             "backend": cfg.backend.name,
             "N": cfg.mppi.num_samples,
@@ -77,6 +77,7 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
             "weighting": cfg.mppi.weighting,
             "nominal_mode": cfg.mppi.nominal_mode,
             "max_steps": cfg.max_steps,
+            "batch_size": len(results),
             **result.metrics.as_dict(),
         }
         rows.append(row)

@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 import numpy as np
 import torch
 
-from .config import RunConfig
+from .config import RunConfig, SamplerConfig
 from .metrics import EpisodeMetrics, episode_metrics
 from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
@@ -30,19 +30,52 @@ DTYPES = {"float32": torch.float32, "float64": torch.float64}
 @dataclass
 class EpisodeResult:
     seed: int
+    sampler: SamplerConfig
     metrics: EpisodeMetrics
     trace: dict[str, np.ndarray] = field(repr=False)
 
 
-def build_sampler(cfg: RunConfig) -> Sampler:
-    """The configured sampler with the first waypoint's gait noise and the Go1 actuator limits."""
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """One episode of a batch: its seed and, optionally, its own sampler (same N and H for all)."""
+
+    seed: int
+    sampler: SamplerConfig | None = None  # None: the run config's sampler
+
+
+def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> Sampler:
+    """A sampler with the first waypoint's gait noise and the Go1 actuator limits."""
+    sc = sampler_cfg or cfg.sampler
     first_gait = cfg.task.waypoints[0].gait
     sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), len(CTRL_MIN))
-    sampler = make_sampler(
-        cfg.sampler.name, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX, num_knots=cfg.sampler.num_knots,
-        boundary=cfg.sampler.boundary,
-    )
+    sampler = make_sampler(sc.name, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX, num_knots=sc.num_knots, boundary=sc.boundary)
     return sampler.to(device=cfg.backend.device, dtype=DTYPES[cfg.backend.dtype])
+
+
+@dataclass
+class _ControllerGroup:
+    """The episodes of a batch that share one sampler: one MPPIController over their rows."""
+
+    controller: MPPIController
+    rows: torch.Tensor  # (B_g,) long indices into the batch
+    generators: list[torch.Generator]
+
+
+def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: dict) -> list[_ControllerGroup]:
+    mppi = MPPIConfig(cfg.mppi.num_samples, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode)
+    by_sampler: dict[tuple, list[int]] = {}
+    for b, ep in enumerate(episodes):
+        sc = ep.sampler or cfg.sampler
+        by_sampler.setdefault((sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary), []).append(b)
+    groups = []
+    for rows in by_sampler.values():
+        sampler = build_sampler(cfg, episodes[rows[0]].sampler)
+        controller = MPPIController(sampler, mppi)
+        initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), sampler.action_dim), **like)
+        controller.reset(initial, len(rows))
+        generators = [torch.Generator(device=like["device"]).manual_seed(int(episodes[b].seed)) for b in rows]
+        groups.append(_ControllerGroup(controller, torch.tensor(rows, device=like["device"]), generators))
+    return groups
 
 
 def build_backend(cfg: RunConfig, batch_size: int) -> tuple[RolloutBackend, Plant]:
@@ -63,31 +96,29 @@ def build_backend(cfg: RunConfig, batch_size: int) -> tuple[RolloutBackend, Plan
 
 def run_episodes(
     cfg: RunConfig,
-    seeds: Sequence[int],
+    episodes: Sequence[int | EpisodeSpec],
     backend: RolloutBackend | None = None,
     plant: Plant | None = None,
     progress: Callable[[int, np.ndarray], None] | None = None,
 ) -> list[EpisodeResult]:
-    """Run len(seeds) episodes in lockstep; one result (metrics + per-step trace) each.
+    """Run the episodes in lockstep (B = len(episodes)); one result (metrics + trace) each.
 
+    An int is a seed with the run config's sampler; an EpisodeSpec may bring its own sampler, so
+    one batch can compare methods (episodes sharing a sampler share one MPPIController).
     backend / plant may be passed in to reuse them across calls (they are not closed then).
     progress(step, active) is called after every control step.
     """
-    B = len(seeds)
+    episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
+    B = len(episodes)
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]
     like = dict(device=device, dtype=dtype)
     owns = backend is None
     if owns:
         backend, plant = build_backend(cfg, B)
-    sampler = build_sampler(cfg)
-    H, m = cfg.mppi.horizon, sampler.action_dim
-    controller = MPPIController(
-        sampler,
-        MPPIConfig(cfg.mppi.num_samples, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode),
-    )
-    initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), m), **like)
-    controller.reset(initial, B)
-    generators = [torch.Generator(device=device).manual_seed(int(s)) for s in seeds]
+    groups = _controller_groups(cfg, episodes, like)
+    H, m, N = cfg.mppi.horizon, len(CTRL_MIN), cfg.mppi.num_samples
+    controls = torch.empty(B, N, H, m, **like)
+    action = torch.empty(B, m, **like)
     tracker = WaypointTracker(cfg.task, B)
     cost = LocomotionCost(cfg.task.cost, B, H, **like)
     plant.reset()
@@ -114,9 +145,14 @@ def run_episodes(
             sync()
             start = time.perf_counter()
             cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
-            batch = controller.sample(generators, torch.as_tensor(refs["sigma"], **like))
-            costs = backend.rollout_costs(qpos.to(**like), qvel.to(**like), batch.controls, cost)
-            action = controller.update(batch, costs, active_t)
+            sigma = torch.as_tensor(refs["sigma"], **like)
+            batches = []
+            for group in groups:
+                batches.append(group.controller.sample(group.generators, sigma[group.rows]))
+                controls[group.rows] = batches[-1].controls
+            costs = backend.rollout_costs(qpos.to(**like), qvel.to(**like), controls, cost)
+            for group, batch in zip(groups, batches):
+                action[group.rows] = group.controller.update(batch, costs[group.rows], active_t[group.rows])
             sync()
             elapsed_ms = (time.perf_counter() - start) * 1e3
             tracker.advance_phase(active)
@@ -149,7 +185,7 @@ def run_episodes(
 
     failure[~tracker.success & (failure == "")] = "timeout"
     results = []
-    for b, seed in enumerate(seeds):
+    for b, episode in enumerate(episodes):
         n = int(steps_run[b])
         ep_trace = {k: v[b, :n] for k, v in trace.items()}
         success = bool(tracker.success[b])
@@ -157,6 +193,6 @@ def run_episodes(
             success, "none" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
             ep_trace["iter_ms"], ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
-        results.append(EpisodeResult(seed=int(seed), metrics=metrics, trace=ep_trace))
+        results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))
     return results
 

@@ -60,3 +60,21 @@ def test_mppi_run_writes_results_config_and_trace(tmp_path):
     assert "num_samples: 6" in (out / "config.yaml").read_text()
     trace = np.load(out / "trace_seed0.npz")
     assert trace["qpos"].shape == (10, 19)
+
+
+def test_a_batch_of_different_samplers_equals_their_single_runs():
+    from mppi_torch.config import SamplerConfig
+    from mppi_torch.episode import EpisodeSpec
+
+    cfg = compose_config(SHORT + ["max_steps=12"])
+    specs = [
+        EpisodeSpec(0, SamplerConfig("normal", None)),
+        EpisodeSpec(1, SamplerConfig("cubic", 4)),
+        EpisodeSpec(2, SamplerConfig("linear", 5)),
+        EpisodeSpec(3, SamplerConfig("cubic", 4)),
+    ]
+    batched = run_episodes(cfg, specs)
+    for spec, result in zip(specs, batched):
+        (alone,) = run_episodes(cfg, [spec])
+        np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
+        assert result.sampler == spec.sampler
