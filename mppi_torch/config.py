@@ -57,6 +57,7 @@ class ModelConfig:
     contact_override: bool = False  # MuJoCo's enableflags override: friction 1, margin 0
     override_solref: List[float] = field(default_factory=lambda: [0.02, 1.0])
     terrain_friction: float = 1.0
+    robot_collision: str = "all"  # "feet": only the feet collide (a cheaper planning model)
 
 
 @dataclass
@@ -180,6 +181,10 @@ def validate_run_config(cfg: Any) -> None:
     for which in ("planner_model", "plant_model"):
         model = t[which] if hasattr(t, "__getitem__") else getattr(t, which)
         _check(model.cone in CONES, f"task.{which}.cone={model.cone!r}; valid: {list(CONES)}")
+        _check(
+            model.robot_collision in ("all", "feet"),
+            f"task.{which}.robot_collision={model.robot_collision!r}; valid: ['all', 'feet']",
+        )
         _check(model.timestep > 0, f"task.{which}.timestep={model.timestep} must be > 0")
         _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")

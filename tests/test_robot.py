@@ -181,3 +181,17 @@ def test_sit_to_stand(cone: str) -> None:
     assert d.qpos[2] == pytest.approx(0.27 + FOOT_RADIUS, abs=0.04)
     w, x, y, z = d.qpos[3:7]
     assert 1 - 2 * (x * x + y * y) > np.cos(np.deg2rad(3.0))
+
+
+def test_feet_only_collision_model_keeps_dynamics_but_drops_body_contacts():
+    from mppi_torch.scenes import build_scene
+
+    full = build_scene("stairs", robot_collision="all").compile()
+    feet = build_scene("stairs", robot_collision="feet").compile()
+    colliding = [feet.geom(i).name for i in range(feet.ngeom) if feet.geom_contype[i] == 2]
+    assert sorted(colliding) == ["FL_foot", "FR_foot", "RL_foot", "RR_foot"]
+    np.testing.assert_allclose(full.body_mass, feet.body_mass)
+    np.testing.assert_allclose(full.body_inertia, feet.body_inertia)
+    assert full.nq == feet.nq and full.nu == feet.nu
+    with pytest.raises(ValueError, match="robot_collision"):
+        build_scene("flat", robot_collision="hands")

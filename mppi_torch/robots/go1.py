@@ -279,6 +279,16 @@ def _validate(kp: float, kv: float, cone: str, impratio: float, timestep: float,
         raise ValueError(f"override_solref={override_solref!r} must have 2 entries (timeconst, dampratio)")
 
 
+ROBOT_COLLISIONS = ("all", "feet")
+
+
+def _robot_geoms(body: mujoco.MjsBody):
+    """All geoms of a body and its descendants."""
+    yield from body.geoms
+    for child in body.bodies:
+        yield from _robot_geoms(child)
+
+
 def build_go1(
     spec: mujoco.MjSpec | None = None,
     *,
@@ -292,6 +302,7 @@ def build_go1(
     override_mode: Literal["flag", "geoms"] = "flag",
     self_collision: bool = False,
     foot_condim: int = 3,
+    robot_collision: Literal["all", "feet"] = "all",
 ) -> mujoco.MjSpec:
     """Add the Go1 robot, its actuators, keyframes and physics options to ``spec``.
 
@@ -363,6 +374,15 @@ def build_go1(
 
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
         _add_leg(trunk, leg, hip_pos, self_collision, foot_condim, angle_scale)
+
+    if robot_collision not in ROBOT_COLLISIONS:
+        raise ValueError(f"robot_collision={robot_collision!r} is not valid; choose one of {ROBOT_COLLISIONS}")
+    if robot_collision == "feet":
+        # a cheaper planning model: each geom-type pair in a model is its own collision kernel
+        # on the GPU, and with only the feet colliding just sphere-plane / sphere-box remain
+        for geom in _robot_geoms(trunk):
+            if not geom.name.endswith("_foot"):
+                geom.contype, geom.conaffinity = 0, 0
 
     if contact_override and override_mode == "geoms":
         bake_contact_override(spec, override_solref)

@@ -26,5 +26,6 @@ def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
         override_mode="geoms",
         override_solref=tuple(model.override_solref),
         terrain_friction=model.terrain_friction,
+        robot_collision=model.robot_collision,
     )
     return spec.compile()
