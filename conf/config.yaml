@@ -1,15 +1,20 @@
 # mppi-run: one (task, sampler, backend) run; groups compose, e.g.
 #   mppi-run task=stairs sampler=bezier sampler.num_knots=6 seed=3
+#   mppi-run -m experiment=paper            (the paper's grid as a Hydra multirun)
 defaults:
   - run_schema
   - task: walk_straight
   - sampler: cubic
   - backend: cpu
   - _self_
+  - optional method: null      # e.g. method=cubic_k8: the paper's named methods
+  - optional experiment: null  # e.g. experiment=paper: a whole study
 
 seed: 0
 max_steps: 4000
 num_episodes: 1
+sweep_name: default
+resume: true
 
 mppi:
   num_samples: 30
@@ -21,8 +26,13 @@ mppi:
 hydra:
   job:
     chdir: false
+    config:
+      override_dirname:
+        # keys that do not change what a run computes stay out of its directory name
+        exclude_keys: [progress, sweep_name, resume, save_trace, backend.nthread, experiment, hydra.sweep.dir]
   run:
     dir: runs/single/${now:%Y-%m-%d}/${now:%H-%M-%S}_${task.name}_${sampler.name}_seed${seed}
   sweep:
-    dir: runs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    # deterministic, so rerunning a killed sweep finds (and skips) its finished runs
+    dir: runs/sweeps/${sweep_name}
     subdir: ${hydra.job.override_dirname}

@@ -42,16 +42,48 @@ def sampler_label(sampler: SamplerConfig) -> str:
     ]
 
 
+def episode_specs(cfg: RunConfig) -> list:
+    """The episodes one job runs: num_episodes seeds, for each of batch_samplers (or the sampler)."""
+    from .episode import EpisodeSpec
+
+    samplers = list(cfg.batch_samplers) or [cfg.sampler]
+    return [EpisodeSpec(cfg.seed + i, sampler) for sampler in samplers for i in range(cfg.num_episodes)]
+
+
+def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: int) -> dict:
+    """The identifying columns of one episode's row."""
+    return {
+        "task": cfg.task.name,
+        "method": sampler_label(sampler),
+        "sampler": sampler.name,
+        "num_knots": sampler.num_knots if sampler.name != "normal" else cfg.mppi.horizon,
+        "seed": seed,
+        "backend": cfg.backend.name,
+        "N": cfg.mppi.num_samples,
+        "H": cfg.mppi.horizon,
+        "lambda": cfg.mppi.temperature,
+        "weighting": cfg.mppi.weighting,
+        "nominal_mode": cfg.mppi.nominal_mode,
+        "max_steps": cfg.max_steps,
+        "batch_size": batch_size,
+    }
+
+
 def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
-    """Run the configured episodes and write results.json, results.csv, traces and config."""
+    """Run the configured episodes and write results.json, results.csv, traces and config.
+
+    results.json is written last and atomically: its presence marks the run as finished.
+    """
     import pandas as pd
     from tqdm import tqdm
 
     from .episode import run_episodes
     from .io import write_json, write_npz, write_text
 
-    seeds = [cfg.seed + i for i in range(cfg.num_episodes)]
-    bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {sampler_label(cfg.sampler)}", unit="step", disable=not cfg.progress)
+    specs = episode_specs(cfg)
+    write_text(output_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+    label = sampler_label(cfg.sampler) if len(specs) == 1 else f"{len(specs)} episodes"
+    bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {label}", unit="step", disable=not cfg.progress)
 
     def progress(step: int, active) -> None:
         bar.update(1)
@@ -59,34 +91,28 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
             bar.set_postfix(active=int(active.sum()))
 
     try:
-        results = run_episodes(cfg, seeds, progress=progress)
+        results = run_episodes(cfg, specs, progress=progress)
     finally:
         bar.close()
     rows = []
     for result in results:
-        row = {
-            "task": cfg.task.name,
-            "method": sampler_label(result.sampler),
-            "sampler": result.sampler.name,
-            "num_knots": result.sampler.num_knots if result.sampler.name != "normal" else cfg.mppi.horizon,
-            "seed": result.seed,
-            "backend": cfg.backend.name,
-            "N": cfg.mppi.num_samples,
-            "H": cfg.mppi.horizon,
-            "lambda": cfg.mppi.temperature,
-            "weighting": cfg.mppi.weighting,
-            "nominal_mode": cfg.mppi.nominal_mode,
-            "max_steps": cfg.max_steps,
-            "batch_size": len(results),
-            **result.metrics.as_dict(),
-        }
-        rows.append(row)
+        rows.append({**result_row(cfg, result.sampler, result.seed, len(results)), **result.metrics.as_dict()})
         if cfg.save_trace:
-            write_npz(output_dir / f"trace_seed{result.seed}.npz", result.trace)
-    write_text(output_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+            name = f"trace_{sampler_label(result.sampler)}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
+            write_npz(output_dir / name, result.trace)
     write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False))
     write_json(output_dir / "results.json", rows)
     return rows
+
+
+def failure_rows(cfg: RunConfig, error: BaseException) -> list[dict]:
+    """Rows recording a crashed run: success false, failure_reason 'error', the message."""
+    message = f"{type(error).__name__}: {error}"
+    return [
+        {**result_row(cfg, spec.sampler, spec.seed, 0), "success": False, "failure_reason": "error",
+         "steps_to_goal": cfg.max_steps, "steps_run": 0, "error": message}
+        for spec in episode_specs(cfg)
+    ]
 
 
 def _print_rows(rows: list[dict], output_dir: Path) -> None:
@@ -103,14 +129,28 @@ def _print_rows(rows: list[dict], output_dir: Path) -> None:
 @hydra.main(version_base=None, config_path=str(CONF_DIR), config_name="config")
 def _hydra_main(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    from .io import write_json
 
     try:
         run = to_run_config(cfg)
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)
-    output_dir = Path(run.output_dir or HydraConfig.get().runtime.output_dir)
-    rows = run_job(run, output_dir)
+    hydra_cfg = HydraConfig.get()
+    output_dir = Path(run.output_dir or hydra_cfg.runtime.output_dir)
+    if run.resume and (output_dir / "results.json").exists():
+        print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
+        return
+    try:
+        rows = run_job(run, output_dir)
+    except Exception as err:  # a crashed run is a recorded failure; a sweep goes on
+        write_json(output_dir / "results.json", failure_rows(run, err))
+        print(f"mppi-run: run failed: {type(err).__name__}: {err} (recorded in {output_dir / 'results.json'})", file=sys.stderr)
+        if hydra_cfg.mode == RunMode.MULTIRUN:
+            return
+        sys.exit(1)
     _print_rows(rows, output_dir)
 
 

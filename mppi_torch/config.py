@@ -120,6 +120,10 @@ class RunConfig:
     progress: bool = True
     save_trace: bool = True
     output_dir: Optional[str] = None  # None: Hydra's run directory
+    sweep_name: str = "default"  # multirun output goes to runs/sweeps/<sweep_name>/<overrides>
+    resume: bool = True  # skip a run whose results.json exists (a rerun of a killed sweep)
+    # pack several methods into one process: each sampler x num_episodes seeds, in lockstep
+    batch_samplers: List[SamplerConfig] = field(default_factory=list)
 
 
 def register_schemas() -> None:
@@ -187,6 +191,13 @@ def validate_run_config(cfg: Any) -> None:
         )
         _check(model.timestep > 0, f"task.{which}.timestep={model.timestep} must be > 0")
         _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
+    for i, sc in enumerate(cfg.batch_samplers):
+        _check(sc.name in SAMPLER_NAMES, f"batch_samplers[{i}].name={sc.name!r}; valid: {list(SAMPLER_NAMES)}")
+        if sc.name != "normal":
+            _check(
+                sc.num_knots is not None and 2 <= sc.num_knots <= m.horizon,
+                f"batch_samplers[{i}].num_knots K={sc.num_knots} must satisfy 2 <= K <= H={m.horizon}",
+            )
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
 

@@ -1,0 +1,5 @@
+# @package _global_
+# Bezier-cp4
+sampler:
+  name: bezier
+  num_knots: 4

@@ -1,0 +1,5 @@
+# @package _global_
+# Normal
+sampler:
+  name: normal
+  num_knots: null

@@ -1,0 +1,87 @@
+"""Real Hydra multiruns on the CPU backend: rows per run, resume after a kill, crash rows."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+TINY = ["max_steps=8", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1", "progress=false", "save_trace=false"]
+
+
+def mppi_run(*args, cwd, timeout=600):
+    return subprocess.run(
+        [sys.executable, "-m", "mppi_torch.app", *args], cwd=cwd, capture_output=True, text=True, timeout=timeout
+    )
+
+
+def results(sweep: Path) -> dict[str, list]:
+    return {p.parent.name: json.loads(p.read_text()) for p in sweep.glob("*/results.json")}
+
+
+def test_multirun_writes_one_row_per_episode_in_override_named_dirs(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "sampler=normal,cubic", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    found = results(sweep)
+    # named from the overrides that change the computation (progress, save_trace, backend.nthread left out)
+    assert sorted(found) == [
+        f"max_steps=8,mppi.horizon=10,mppi.num_samples=4,sampler={s},seed={seed}"
+        for s in ("cubic", "normal") for seed in (0, 1)
+    ]
+    rows = [row for rows in found.values() for row in rows]
+    assert sorted((r["method"], r["seed"]) for r in rows) == [
+        ("CubicSpline-k4", 0), ("CubicSpline-k4", 1), ("Normal", 0), ("Normal", 1)
+    ]
+    assert all(r["steps_run"] == 8 for r in rows)
+
+
+def test_packed_job_gives_one_row_per_episode(tmp_path):
+    out = tmp_path / "packed"
+    proc = mppi_run(
+        *TINY, "num_episodes=2", "batch_samplers=[{name: normal, num_knots: null}, {name: linear, num_knots: 4}]",
+        f"output_dir={out}", f"hydra.run.dir={tmp_path / 'h'}", cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads((out / "results.json").read_text())
+    assert sorted((r["method"], r["seed"], r["batch_size"]) for r in rows) == [
+        ("LinearInterp-w4", 0, 4), ("LinearInterp-w4", 1, 4), ("Normal", 0, 4), ("Normal", 1, 4)
+    ]
+
+
+def test_killed_sweep_resumes_and_loses_nothing(tmp_path):
+    sweep = tmp_path / "sweep"
+    args = ["-m", "seed=0,1,2,3", *TINY, "max_steps=40", f"hydra.sweep.dir={sweep}"]
+    proc = subprocess.Popen([sys.executable, "-m", "mppi_torch.app", *args], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    while len(results(sweep)) < 2 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = {name: (sweep / name / "results.json").stat().st_mtime_ns for name in results(sweep)}
+    assert 2 <= len(finished) < 4, f"kill landed too late or too early: {sorted(finished)}"
+
+    rerun = mppi_run(*args, cwd=tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert rerun.stdout.count("is finished (results.json exists); skipping") == len(finished)
+    after = results(sweep)
+    assert len(after) == 4
+    for name, mtime in finished.items():
+        assert (sweep / name / "results.json").stat().st_mtime_ns == mtime, "a finished run was redone"
+    assert sorted(rows[0]["seed"] for rows in after.values()) == [0, 1, 2, 3]
+
+
+def test_a_crashing_run_records_a_failure_row_and_the_sweep_goes_on(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "task.start_keyframe=sit,no_such_keyframe", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    found = results(sweep)
+    assert len(found) == 2
+    (bad,) = [rows[0] for name, rows in found.items() if "no_such_keyframe" in name]
+    (good,) = [rows[0] for name, rows in found.items() if "no_such_keyframe" not in name]
+    assert bad["failure_reason"] == "error" and not bad["success"] and "no_such_keyframe" in bad["error"]
+    assert good["steps_run"] == 8 and "error" not in good
+    assert "Traceback" not in proc.stderr
