@@ -1,0 +1,187 @@
+"""Per-task figures of a summary (from :func:`mppi_torch.analysis.tables.summarize`), as PNG and SVG.
+
+Every function takes the summary DataFrame and an output directory, draws one figure per task
+(or only ``task``), and returns the paths it wrote. Figures are built on matplotlib's object API
+with an Agg canvas, so no global backend is switched and nothing is imported until a plot is drawn;
+files are written atomically. Undefined values (NaN) are drawn as nothing: no bar, no error bar.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Sequence
+
+import numpy as np
+
+from .tables import METHOD_ORDER, TASK_ORDER, ordered
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+FORMATS: tuple[str, ...] = ("png", "svg")
+
+
+def _new_figure(width: float, height: float, **subplot_kw: Any) -> tuple["Figure", Any]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=150, layout="constrained")
+    FigureCanvasAgg(fig)  # Agg rendering for this figure only; the user's pyplot backend is untouched
+    ax = fig.add_subplot(1, 1, 1, **subplot_kw)
+    return fig, ax
+
+
+def _save(fig: "Figure", out_dir: Path, stem: str, formats: Sequence[str]) -> list[Path]:
+    from ..io import atomic_write
+
+    paths = []
+    for fmt in formats:
+        paths.append(atomic_write(out_dir / f"{stem}.{fmt}", lambda tmp, fmt=fmt: fig.savefig(tmp, format=fmt)))
+    return paths
+
+
+def _colours(summary: "pd.DataFrame") -> dict[str, Any]:
+    """One colour per method, the same in every figure of a summary."""
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10"]
+    return {m: cmap(i % 10) for i, m in enumerate(ordered(summary["method"], METHOD_ORDER))}
+
+
+def _nan0(x: float) -> float:
+    return 0.0 if x is None or math.isnan(x) else float(x)
+
+
+def _ci_err(mean: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Asymmetric error-bar lengths from CI bounds; undefined bounds give zero-length bars."""
+    lower = np.nan_to_num(mean - low, nan=0.0).clip(min=0.0)
+    upper = np.nan_to_num(high - mean, nan=0.0).clip(min=0.0)
+    return np.vstack([lower, upper])
+
+
+def _per_task(
+    draw: Callable[["pd.DataFrame", str, dict[str, Any]], "Figure"], name: str,
+    summary: "pd.DataFrame", out_dir: str | os.PathLike, task: str | None, formats: Sequence[str],
+) -> list[Path]:
+    out = Path(out_dir)
+    colours = _colours(summary)
+    tasks = [task] if task is not None else ordered(summary["task"], TASK_ORDER)
+    paths: list[Path] = []
+    for t in tasks:
+        rows = summary[summary["task"] == t]
+        if rows.empty:
+            raise ValueError(f"task {t!r} not in summary")
+        paths += _save(draw(rows, t, colours), out, f"{t}_{name}", formats)
+    return paths
+
+
+def _draw_radar(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    # Normalise so the best method scores 1 on each axis (the paper's radar convention).
+    steps = rows["steps_capped_mean"].to_numpy(dtype=float)
+    ms = rows["ms_mean"].to_numpy(dtype=float)
+    speed = np.nan_to_num(np.nanmin(steps) / steps if np.isfinite(steps).any() else steps * np.nan, nan=0.0)
+    efficiency = np.nan_to_num(np.nanmin(ms) / ms if np.isfinite(ms).any() else ms * np.nan, nan=0.0)
+    success = np.nan_to_num(rows["success_pct"].to_numpy(dtype=float) / 100.0, nan=0.0)
+    labels = ["Speed\n(min steps / steps)", "Efficiency\n(min ms / ms)", "Success rate"]
+    angles = np.linspace(0.0, 2.0 * np.pi, len(labels), endpoint=False)
+    closed = np.append(angles, angles[0])
+
+    fig, ax = _new_figure(6.0, 6.6, projection="polar")
+    for i, method in enumerate(rows["method"]):
+        values = np.array([speed[i], efficiency[i], success[i]])
+        ax.plot(closed, np.append(values, values[0]), color=colours[method], linewidth=2, label=method)
+        ax.fill(closed, np.append(values, values[0]), color=colours[method], alpha=0.12)
+    ax.set_xticks(angles, labels, fontsize=10)
+    ax.tick_params(axis="x", pad=14)  # keep axis names clear of the outer ring
+    ax.get_xticklabels()[0].set_horizontalalignment("left")  # the 0° label grows outwards, not over the ring
+    ax.set_rlabel_position(60)  # radial ticks between two axes, not on one
+    ax.set_ylim(0.0, 1.05)
+    ax.set_yticks([0.25, 0.5, 0.75, 1.0], ["0.25", "0.5", "0.75", "1"], fontsize=8)
+    ax.set_title(f"{task}: normalised performance", fontsize=12, pad=18)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=9, frameon=False)
+    return fig
+
+
+def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    fig, ax = _new_figure(7.0, 5.0)
+    for r in rows.itertuples(index=False):
+        if math.isnan(r.ms_mean) or math.isnan(r.steps_capped_mean):
+            continue
+        ax.errorbar(
+            r.ms_mean, r.steps_capped_mean, xerr=_nan0(r.ms_std), yerr=_nan0(r.steps_capped_std),
+            fmt="o", color=colours[r.method], capsize=4, markersize=8, label=r.method,
+        )
+        ax.annotate(f"{r.method} ({r.success_pct:.0f}%)", (r.ms_mean, r.steps_capped_mean),
+                    textcoords="offset points", xytext=(6, 6), fontsize=9)
+    ax.set_xlabel("Time per MPPI iteration (ms), mean ± per-iteration std")
+    ax.set_ylabel("Steps to goal (failures at cap), mean ± std")
+    ax.set_title(f"{task}: computation vs convergence", fontsize=12)
+    ax.grid(True, alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=9)
+    return fig
+
+
+def _bar(rows: "pd.DataFrame", colours: dict[str, Any], mean_col: str, low_col: str, high_col: str,
+         ylabel: str, title: str) -> "Figure":
+    methods = list(rows["method"])
+    mean = rows[mean_col].to_numpy(dtype=float)
+    err = _ci_err(mean, rows[low_col].to_numpy(dtype=float), rows[high_col].to_numpy(dtype=float))
+    fig, ax = _new_figure(max(5.0, 1.3 * len(methods) + 2.0), 4.5)
+    x = np.arange(len(methods))
+    ax.bar(x, np.nan_to_num(mean, nan=0.0), yerr=err, capsize=5, color=[colours[m] for m in methods])
+    ax.set_xticks(x, methods, rotation=20, ha="right", fontsize=9)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=12)
+    ax.grid(True, axis="y", alpha=0.3)
+    return fig
+
+
+def _draw_steps_bar(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    return _bar(rows, colours, "steps_capped_mean", "steps_capped_ci_low", "steps_capped_ci_high",
+                "Steps to goal (failures at cap)", f"{task}: steps to goal, 95% bootstrap CI")
+
+
+def _draw_success_bar(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    fig = _bar(rows, colours, "success_pct", "success_ci_low", "success_ci_high",
+               "Success rate (%)", f"{task}: success rate, 95% Wilson CI")
+    fig.axes[0].set_ylim(0.0, 105.0)
+    return fig
+
+
+def radar_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+               formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Radar of speed (min steps / steps), efficiency (min ms / ms) and success rate; one polygon per method."""
+    return _per_task(_draw_radar, "radar", summary, out_dir, task, formats)
+
+
+def tradeoff_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+                  formats: Sequence[str] = FORMATS) -> list[Path]:
+    """ms per iteration vs steps to goal, with std error bars and a labelled point per method."""
+    return _per_task(_draw_tradeoff, "tradeoff", summary, out_dir, task, formats)
+
+
+def steps_bar(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+              formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Bars of capped steps to goal per method with bootstrap 95% CI error bars."""
+    return _per_task(_draw_steps_bar, "steps", summary, out_dir, task, formats)
+
+
+def success_bar(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+                formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Bars of success rate per method with Wilson 95% CI error bars."""
+    return _per_task(_draw_success_bar, "success", summary, out_dir, task, formats)
+
+
+def write_plots(summary: "pd.DataFrame", out_dir: str | os.PathLike,
+                formats: Sequence[str] = FORMATS) -> dict[str, list[Path]]:
+    """All four figure kinds for every task; keys: 'radar', 'tradeoff', 'steps', 'success'."""
+    return {
+        "radar": radar_plot(summary, out_dir, formats=formats),
+        "tradeoff": tradeoff_plot(summary, out_dir, formats=formats),
+        "steps": steps_bar(summary, out_dir, formats=formats),
+        "success": success_bar(summary, out_dir, formats=formats),
+    }

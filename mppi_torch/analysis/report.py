@@ -1,0 +1,76 @@
+"""``mppi-report SWEEP_DIR [--out DIR]``: tables, CSVs and figures of a sweep, in one folder.
+
+Writes into ``out_dir`` (default ``<sweep_dir>/report``):
+
+* ``episodes.csv`` — the tidy per-episode table of :func:`load_runs`;
+* ``summary.csv`` — :func:`summarize` (undefined values as empty cells);
+* ``tables.md`` — one paper-style Markdown table per task, with the sweep's settings;
+* ``<task>_{radar,tradeoff,steps,success}.{png,svg}`` — the figures.
+
+Each file is written to a temp file and renamed, so a reader never sees a partial report file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from .plots import write_plots
+from .tables import format_tables, load_runs, summarize, sweep_settings, write_csv
+
+
+def write_report(
+    sweep_dir: str | os.PathLike, out_dir: str | os.PathLike | None = None, *,
+    cap: int | None = None, n_boot: int = 2000, seed: int = 0,
+) -> dict[str, Path | list[Path]]:
+    """Build the report of ``sweep_dir``; returns the paths written, keyed by kind.
+
+    Keys: ``episodes``, ``summary``, ``tables`` (single paths) and ``radar``, ``tradeoff``,
+    ``steps``, ``success`` (lists of figure paths). Raises FileNotFoundError / ValueError like
+    :func:`load_runs`.
+    """
+    from ..io import write_text
+
+    sweep = Path(sweep_dir)
+    out = Path(out_dir) if out_dir is not None else sweep / "report"
+    df = load_runs(sweep)
+    summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed)
+    out.mkdir(parents=True, exist_ok=True)
+    paths: dict[str, Path | list[Path]] = {
+        "episodes": write_csv(df, out / "episodes.csv"),
+        "summary": write_csv(summary, out / "summary.csv"),
+        "tables": write_text(out / "tables.md", format_tables(summary, settings=sweep_settings(df), source=str(sweep))),
+    }
+    paths.update(write_plots(summary, out))
+    return paths
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="mppi-report", description=__doc__.splitlines()[0])
+    p.add_argument("sweep_dir", help="directory holding run directories with results.json (any depth)")
+    p.add_argument("--out", default=None, help="output directory (default: SWEEP_DIR/report)")
+    p.add_argument("--cap", type=int, default=None, help="step cap for failures (default: each row's max_steps)")
+    p.add_argument("--n-boot", type=int, default=2000, help="bootstrap resamples for the CIs (default 2000)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Console entry point; returns (and exits with) 0, or 2 on a missing or empty sweep dir."""
+    args = _parser().parse_args(argv)
+    try:
+        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed)
+    except (FileNotFoundError, ValueError) as err:
+        # A user error, not a bug: one line, no traceback.
+        print(f"mppi-report: error: {err}", file=sys.stderr)
+        sys.exit(2)
+    print(Path(paths["tables"]).read_text())
+    print(f"report written to {Path(paths['tables']).parent}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,452 @@
+"""Sweep results -> tidy episodes -> per-(task, method) statistics -> Markdown/CSV tables.
+
+Conventions (shared by every output of :mod:`mppi_torch.analysis`):
+
+* **Undefined values** (the std of one value, a bootstrap CI of one value, the mean steps over
+  successes when there are none, a metric missing from a crashed run's row) are ``NaN`` in the
+  in-memory DataFrames only. They are never written as ``NaN``: CSV cells are left empty and
+  Markdown cells show ``-`` (a mean whose std is undefined is printed without the ``± ...`` part).
+* **Standard deviations** use ``ddof=1`` (sample std) when n > 1 and are undefined for n = 1.
+  ``summarize(..., ddof=0)`` gives the population std instead; the paper's Tables II/III appear
+  to use it: with 5 trials and failures at 4000 steps, the smallest sample std that stairs
+  LinearInterp-w10 (60 %, mean 2817.2) can have is 1079.7 > the reported 1032.3; likewise big-box
+  Bezier-cp4 1461.3 > 1323.5, CubicSpline-k8 1491.2 > 1379.3, LinearInterp-w10 1607.2 > 1461.0,
+  while the population std fits all of them. The paper's walking table (Table I) is not
+  cap-consistent at all (Normal 60 % with mean 1358.0 needs 2 failures summing < 6790 - 3 steps),
+  so there failures evidently count at the step they ended: ``steps="recorded"`` in
+  :func:`format_table` reproduces that convention.
+* **Success CI**: Wilson score interval, 95 %, in percent.
+* **Steps CIs / time CIs**: percentile bootstrap (``n_boot`` resamples) of the mean over episodes,
+  95 %. Each (task, method) group draws from its own ``np.random.Generator`` seeded from
+  ``(seed, task, method)``, so a group's CI does not depend on which other groups are present.
+* **Steps**: ``steps_success_*`` is over successful episodes only; ``steps_capped_*`` counts every
+  failure at the cap (``cap`` or the row's ``max_steps``) and clips successes to it — the paper's
+  "Steps to Goal" for timeouts (e.g. Normal 0 % -> 4000 ± 0); a row without ``max_steps`` (a crash)
+  uses the largest ``max_steps`` of the frame; ``steps_recorded_*`` is over the
+  recorded ``steps_to_goal`` of all episodes (a fall counts at the step it fell).
+* **Time**: ``ms_mean`` is the plain mean over episodes of ``ms_per_iter_mean``; ``ms_std`` is the
+  pooled per-iteration std over all iterations of the group (each episode weighted by its
+  ``steps_run``), because the paper reports the spread of single iterations, not of episode
+  means: ``sqrt(sum w_i (s_i^2 + m_i^2) / sum w_i - M_w^2)`` with ``M_w`` the steps-weighted mean
+  (equal to ``ms_mean`` when all episodes ran equally long; using the weighted mean keeps the
+  formula an exact pooled variance). Each episode's ``s_i`` is taken as a population std over its
+  iterations. If any episode lacks ``steps_run`` the group falls back to equal weights.
+* Crashed runs (``failure_reason == "error"``) count as failed episodes; ``errors`` counts them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import warnings
+import zlib
+from pathlib import Path
+from statistics import NormalDist
+from typing import TYPE_CHECKING, Any, Iterable, Sequence
+
+import numpy as np
+
+if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
+    import pandas as pd
+
+# The paper's row order; methods not listed follow, sorted by name.
+METHOD_ORDER: tuple[str, ...] = ("Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4", "LinearInterp-w10")
+# The paper's task order (Sections V-A..C); other tasks follow, sorted.
+TASK_ORDER: tuple[str, ...] = ("walk_straight", "stairs", "big_box")
+TASK_TITLES: dict[str, str] = {
+    "walk_straight": "Flat-ground walking",
+    "stairs": "Stair climbing",
+    "big_box": "Big box traversal",
+}
+
+INT_COLUMNS: tuple[str, ...] = ("num_knots", "seed", "N", "H", "max_steps", "batch_size", "steps_to_goal", "steps_run")
+FLOAT_COLUMNS: tuple[str, ...] = (
+    "lambda", "ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z",
+)
+STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
+# Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
+EPISODE_COLUMNS: tuple[str, ...] = (
+    "task", "method", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
+    "max_steps", "batch_size", "success", "failure_reason", "steps_to_goal", "steps_run", "ms_per_iter_mean",
+    "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z", "error",
+)
+
+_Z95 = NormalDist().inv_cdf(0.975)
+
+
+# ---------------------------------------------------------------- loading
+
+
+def find_results(sweep_dir: str | os.PathLike) -> list[Path]:
+    """All results.json under sweep_dir (any depth), sorted, skipping anything under a dot-name.
+
+    Dot-names are temp files of atomic writes and tool folders such as ``.hydra``.
+    """
+    root = Path(sweep_dir)
+    if not root.is_dir():
+        raise FileNotFoundError(f"sweep directory not found: {root}")
+    found = []
+    for path in root.rglob("results.json"):
+        if any(part.startswith(".") for part in path.relative_to(root).parts):
+            continue
+        if path.is_file():
+            found.append(path)
+    return sorted(found)
+
+
+def _read_rows(path: Path) -> list[dict[str, Any]]:
+    """Rows of one results.json; a bad file is skipped with a warning so a live sweep stays readable."""
+    try:
+        payload = json.loads(path.read_text())
+    except (OSError, ValueError) as err:
+        warnings.warn(f"skipping unreadable {path}: {err}", stacklevel=3)
+        return []
+    if isinstance(payload, dict):  # tolerate a single row written without the list
+        payload = [payload]
+    if not isinstance(payload, list):
+        warnings.warn(f"skipping {path}: expected a JSON list of rows", stacklevel=3)
+        return []
+    rows = [row for row in payload if isinstance(row, dict)]
+    if len(rows) != len(payload):
+        warnings.warn(f"{path}: ignored {len(payload) - len(rows)} entries that are not row objects", stacklevel=3)
+    return rows
+
+
+def _as_bool(values: Iterable[Any]) -> np.ndarray:
+    """True only for real booleans/integers that are true; missing (None, NaN) counts as failure."""
+    return np.array([bool(v) if isinstance(v, (bool, np.bool_, int, np.integer)) else False for v in values], dtype=bool)
+
+
+def _normalise_failure_reason(reason: Any, success: bool, error: str) -> str:
+    # Older runs wrote "" on success; the current writer says "none".
+    if isinstance(reason, str) and reason:
+        return reason
+    if success:
+        return "none"
+    return "error" if error else "unknown"
+
+
+def load_runs(sweep_dir: str | os.PathLike) -> "pd.DataFrame":
+    """One tidy row per episode from every results.json under ``sweep_dir``.
+
+    Columns: the keys mppi-run writes (see ``EPISODE_COLUMNS``; ``error`` is ``""`` unless the run
+    crashed), any extra keys found, and ``run_dir`` (the run directory relative to ``sweep_dir``,
+    POSIX style). ``success`` is bool; integer columns are ``int64``, or pandas' nullable ``Int64``
+    when some row lacks the value; missing floats are NaN.
+
+    Raises FileNotFoundError if ``sweep_dir`` does not exist, ValueError if it holds no rows.
+    """
+    import pandas as pd
+
+    root = Path(sweep_dir)
+    records: list[dict[str, Any]] = []
+    for path in find_results(root):
+        run_dir = path.parent.relative_to(root).as_posix()
+        for row in _read_rows(path):
+            rec = dict(row)
+            rec["run_dir"] = run_dir
+            records.append(rec)
+    if not records:
+        raise ValueError(f"no results.json with episode rows under {root}")
+
+    df = pd.DataFrame.from_records(records)
+    for col in EPISODE_COLUMNS:
+        if col not in df.columns:
+            df[col] = None
+    extras = [c for c in df.columns if c not in EPISODE_COLUMNS and c != "run_dir"]
+    df = df[list(EPISODE_COLUMNS) + extras + ["run_dir"]].copy()
+
+    df["success"] = _as_bool(df["success"])
+    df["error"] = df["error"].map(lambda v: "" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
+    df["failure_reason"] = [
+        _normalise_failure_reason(r, s, e) for r, s, e in zip(df["failure_reason"], df["success"], df["error"])
+    ]
+    for col in ("task", "method"):
+        df[col] = df[col].map(lambda v: "unknown" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
+    for col in STR_COLUMNS:
+        if col not in ("task", "method", "failure_reason", "error"):
+            df[col] = df[col].map(lambda v: None if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
+    for col in FLOAT_COLUMNS:
+        df[col] = pd.to_numeric(df[col], errors="coerce").astype(float)
+    for col in INT_COLUMNS:
+        values = pd.to_numeric(df[col], errors="coerce")
+        df[col] = values.astype("int64") if values.notna().all() else values.round().astype("Int64")
+    return _drop_repeated_episodes(df).reset_index(drop=True)
+
+
+# What makes two rows the same episode. A sweep such as `sampler=normal,cubic sampler.num_knots=4,8`
+# runs Normal (which has no knots) once per knot count: counting both would double its weight.
+EPISODE_IDENTITY = ("task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "max_steps")
+
+
+def _drop_repeated_episodes(df: "pd.DataFrame") -> "pd.DataFrame":
+    keys = [k for k in EPISODE_IDENTITY if k in df.columns]
+    repeated = df.duplicated(subset=keys, keep="first")
+    if repeated.any():
+        warnings.warn(
+            f"{int(repeated.sum())} repeated episode(s) (same {', '.join(keys)}) counted once: "
+            + ", ".join(sorted(set(df.loc[repeated, "run_dir"]))),
+            stacklevel=3,
+        )
+    return df[~repeated]
+
+
+# ---------------------------------------------------------------- statistics
+
+
+def wilson_interval(successes: int, n: int, z: float = _Z95) -> tuple[float, float]:
+    """Wilson score interval for a binomial proportion, as fractions in [0, 1]; (nan, nan) if n == 0."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    # The exact bounds at 0/n and n/n are 0 and 1; pin them so float noise never shows as 2.8e-17.
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == n else min(1.0, centre + half)
+    return (low, high)
+
+
+def bootstrap_mean_ci(
+    values: np.ndarray, rng: np.random.Generator, n_boot: int = 2000, level: float = 0.95
+) -> tuple[float, float]:
+    """Percentile bootstrap CI of the mean; (nan, nan) for fewer than two values."""
+    x = np.asarray(values, dtype=float)
+    x = x[~np.isnan(x)]
+    if x.size < 2 or n_boot < 1:
+        return (math.nan, math.nan)
+    idx = rng.integers(0, x.size, size=(n_boot, x.size))
+    means = x[idx].mean(axis=1)
+    alpha = (1.0 - level) / 2.0
+    low, high = np.quantile(means, [alpha, 1.0 - alpha])
+    return (float(low), float(high))
+
+
+def _mean_std(values: np.ndarray, ddof: int) -> tuple[float, float]:
+    """Mean and std of the non-NaN values; std is undefined (NaN) when there are <= ddof values."""
+    x = np.asarray(values, dtype=float)
+    x = x[~np.isnan(x)]
+    if x.size == 0:
+        return (math.nan, math.nan)
+    std = float(np.std(x, ddof=ddof)) if x.size > ddof else math.nan
+    return (float(np.mean(x)), std)
+
+
+def pooled_iteration_std(means: np.ndarray, stds: np.ndarray, weights: np.ndarray | None = None) -> float:
+    """Std over all iterations of several episodes, from each episode's mean, std and iteration count."""
+    m = np.asarray(means, dtype=float)
+    s = np.asarray(stds, dtype=float)
+    keep = ~(np.isnan(m) | np.isnan(s))
+    if weights is None:
+        w = np.ones_like(m)
+    else:
+        w = np.asarray(weights, dtype=float)
+        keep &= ~np.isnan(w)
+    m, s, w = m[keep], s[keep], w[keep]
+    if m.size == 0 or w.sum() <= 0:
+        return math.nan
+    mean_w = np.average(m, weights=w)
+    var = np.average(s * s + m * m, weights=w) - mean_w * mean_w
+    return float(math.sqrt(max(var, 0.0)))  # clamp round-off below zero
+
+
+def _group_rng(seed: int, task: str, method: str) -> np.random.Generator:
+    # crc32 is stable across processes (unlike hash()), so CIs are reproducible.
+    entropy = [int(seed), zlib.crc32(task.encode()), zlib.crc32(method.encode())]
+    return np.random.default_rng(np.random.SeedSequence(entropy))
+
+
+def ordered(names: Iterable[str], preferred: Sequence[str]) -> list[str]:
+    """Unique names: those in ``preferred`` first, in its order, then the others sorted."""
+    unique = list(dict.fromkeys(names))
+    return [n for n in preferred if n in unique] + sorted(n for n in unique if n not in preferred)
+
+
+def _col(g: "pd.DataFrame", name: str) -> np.ndarray:
+    return g[name].astype("Float64").to_numpy(dtype=float, na_value=np.nan) if name in g else np.full(len(g), np.nan)
+
+
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "task", "method", "n", "successes", "errors", "success_pct", "success_ci_low", "success_ci_high",
+    "steps_success_mean", "steps_success_std",
+    "steps_capped_mean", "steps_capped_std", "steps_capped_ci_low", "steps_capped_ci_high",
+    "steps_recorded_mean", "steps_recorded_std",
+    "ms_mean", "ms_std", "ms_ci_low", "ms_ci_high",
+    "action_rate_mean", "torque_rms_mean",
+)
+
+
+def summarize(
+    df: "pd.DataFrame", *, cap: int | None = None, n_boot: int = 2000, seed: int = 0, ddof: int = 1
+) -> "pd.DataFrame":
+    """One row per (task, method), tasks and methods in the paper's order; see the module docstring."""
+    import pandas as pd
+
+    if df.empty:
+        return pd.DataFrame(columns=list(SUMMARY_COLUMNS))
+    # A crashed run may not record max_steps; it still counts at the sweep's cap.
+    known = _col(df, "max_steps")
+    default_cap = float(np.nanmax(known)) if not np.isnan(known).all() else math.nan
+    rows = []
+    for task in ordered(df["task"], TASK_ORDER):
+        dt = df[df["task"] == task]
+        for method in ordered(dt["method"], METHOD_ORDER):
+            g = dt[dt["method"] == method]
+            rows.append(_summarize_group(g, task, method, cap=cap, default_cap=default_cap, n_boot=n_boot,
+                                         seed=seed, ddof=ddof))
+    out = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+    out.attrs["ddof"] = ddof  # lets format_tables state the convention it prints
+    return out
+
+
+def _summarize_group(
+    g: "pd.DataFrame", task: str, method: str, *, cap: int | None, default_cap: float, n_boot: int, seed: int,
+    ddof: int,
+) -> dict[str, Any]:
+    rng = _group_rng(seed, task, method)
+    success = _as_bool(g["success"])
+    n, k = len(g), int(success.sum())
+    low, high = wilson_interval(k, n)
+    steps = _col(g, "steps_to_goal")
+    caps = np.full(n, float(cap)) if cap is not None else np.nan_to_num(_col(g, "max_steps"), nan=default_cap)
+    # A failure counts at the cap; a success beyond an explicit cap is clipped to it.
+    capped = np.where(success, np.fmin(steps, caps), caps)
+    s_mean, s_std = _mean_std(steps[success], ddof)
+    c_mean, c_std = _mean_std(capped, ddof)
+    c_low, c_high = bootstrap_mean_ci(capped, rng, n_boot)
+    r_mean, r_std = _mean_std(steps, ddof)
+    ms, ms_sd, steps_run = _col(g, "ms_per_iter_mean"), _col(g, "ms_per_iter_std"), _col(g, "steps_run")
+    has_ms = ~np.isnan(ms)
+    weights = steps_run if not np.isnan(steps_run[has_ms]).any() else None
+    ms_low, ms_high = bootstrap_mean_ci(ms, rng, n_boot)
+    return {
+        "task": task,
+        "method": method,
+        "n": n,
+        "successes": k,
+        "errors": int((g["failure_reason"] == "error").sum()) if "failure_reason" in g else 0,
+        "success_pct": 100.0 * k / n,
+        "success_ci_low": 100.0 * low,
+        "success_ci_high": 100.0 * high,
+        "steps_success_mean": s_mean,
+        "steps_success_std": s_std,
+        "steps_capped_mean": c_mean,
+        "steps_capped_std": c_std,
+        "steps_capped_ci_low": c_low,
+        "steps_capped_ci_high": c_high,
+        "steps_recorded_mean": r_mean,
+        "steps_recorded_std": r_std,
+        "ms_mean": float(np.mean(ms[has_ms])) if has_ms.any() else math.nan,
+        "ms_std": pooled_iteration_std(ms, ms_sd, weights),
+        "ms_ci_low": ms_low,
+        "ms_ci_high": ms_high,
+        "action_rate_mean": _mean_std(_col(g, "action_rate"), ddof)[0],
+        "torque_rms_mean": _mean_std(_col(g, "torque_rms"), ddof)[0],
+    }
+
+
+def sweep_settings(df: "pd.DataFrame") -> dict[str, str]:
+    """The controller settings of a sweep as display strings; several values are joined with ', '."""
+    out = {}
+    for col in ("N", "H", "lambda", "backend", "weighting", "nominal_mode", "max_steps"):
+        if col in df:
+            values = sorted({str(v) for v in df[col].dropna().tolist()})
+            out[col] = ", ".join(values) if values else "-"
+    return out
+
+
+# ---------------------------------------------------------------- formatting
+
+MISSING = "-"
+
+
+def _fmt(value: Any, digits: int) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return MISSING
+    return f"{float(value):.{digits}f}"
+
+
+def _fmt_pct(value: float) -> str:
+    if math.isnan(value):
+        return MISSING
+    return f"{value:.0f}" if abs(value - round(value)) < 1e-9 else f"{value:.1f}"
+
+
+def _pm(mean: float, std: float, digits: int) -> str:
+    if math.isnan(mean):
+        return MISSING
+    return _fmt(mean, digits) if math.isnan(std) else f"{_fmt(mean, digits)} ± {_fmt(std, digits)}"
+
+
+def _ci(low: float, high: float, fmt) -> str:
+    return "" if math.isnan(low) or math.isnan(high) else f" [{fmt(low)}, {fmt(high)}]"
+
+
+def format_table(summary: "pd.DataFrame", task: str, *, ci: bool = False, steps: str = "capped") -> str:
+    """Markdown table for one task, laid out like the paper's Tables I-III.
+
+    ``ci=True`` appends 95 % intervals in brackets, e.g. ``100 [57, 100]``. ``steps`` picks the
+    steps statistic: ``"capped"`` (paper), ``"success"`` or ``"recorded"``. Undefined cells are ``-``.
+    """
+    if steps not in ("capped", "success", "recorded"):
+        raise ValueError(f"steps must be 'capped', 'success' or 'recorded', got {steps!r}")
+    rows = summary[summary["task"] == task]
+    if rows.empty:
+        raise ValueError(f"task {task!r} not in summary (tasks: {sorted(summary['task'].unique())})")
+    lines = [
+        "| Method | Success (%) | Steps to Goal | Time (ms) |",
+        "| --- | ---: | ---: | ---: |",
+    ]
+    for r in rows.itertuples(index=False):
+        success = _fmt_pct(r.success_pct)
+        step_cell = _pm(getattr(r, f"steps_{steps}_mean"), getattr(r, f"steps_{steps}_std"), 1)
+        time_cell = _pm(r.ms_mean, r.ms_std, 2)
+        if ci:
+            success += _ci(r.success_ci_low, r.success_ci_high, lambda v: f"{v:.0f}")
+            if steps == "capped":
+                step_cell += _ci(r.steps_capped_ci_low, r.steps_capped_ci_high, lambda v: _fmt(v, 1))
+            time_cell += _ci(r.ms_ci_low, r.ms_ci_high, lambda v: _fmt(v, 2))
+        lines.append(f"| {r.method} | {success} | {step_cell} | {time_cell} |")
+    return "\n".join(lines) + "\n"
+
+
+def format_tables(
+    summary: "pd.DataFrame", *, settings: dict[str, str] | None = None, source: str | None = None, ci: bool = True
+) -> str:
+    """All tasks' tables as one Markdown document, each under a heading, with the sweep's settings."""
+    parts = ["# MPPI sampling-strategy results", ""]
+    if source is not None:
+        parts.append(f"Sweep: `{source}`  ")
+    if settings:
+        parts.append(", ".join(f"{k} = {v}" for k, v in settings.items()))
+    parts += [
+        "",
+        "Steps to Goal: mean ± std over all episodes, failures counted at the step cap; "
+        "Time: mean ± pooled per-iteration std (ms per MPPI iteration); "
+        f"brackets: 95 % CIs (Wilson for success, bootstrap of the mean otherwise); "
+        f"std with ddof={summary.attrs.get('ddof', 1)}; "
+        "`-`: undefined.",
+        "",
+    ]
+    for task in ordered(summary["task"], TASK_ORDER):
+        n = summary.loc[summary["task"] == task, "n"]
+        lo, hi = int(n.min()), int(n.max())
+        count = f"{lo}" if lo == hi else f"{lo}-{hi}"
+        plural = "" if hi == 1 else "s"
+        parts += [f"## {TASK_TITLES.get(task, task)} (`{task}`, {count} episode{plural} per method)", ""]
+        parts += [format_table(summary, task, ci=ci), ""]
+    return "\n".join(parts)
+
+
+def to_csv_text(df: "pd.DataFrame") -> str:
+    """CSV text with undefined values as empty cells (never 'NaN')."""
+    return df.to_csv(index=False, na_rep="", float_format="%.10g")
+
+
+def write_csv(df: "pd.DataFrame", path: str | os.PathLike) -> Path:
+    """Write ``df`` as CSV atomically (temp file, then rename); undefined values become empty cells."""
+    from ..io import write_text
+
+    return write_text(path, to_csv_text(df))

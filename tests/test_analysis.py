@@ -1,0 +1,356 @@
+"""mppi_torch.analysis: loading, statistics against hand/independent computations, tables, plots, CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mppi_torch.analysis import (
+    format_table,
+    format_tables,
+    load_runs,
+    pooled_iteration_std,
+    radar_plot,
+    steps_bar,
+    success_bar,
+    summarize,
+    tradeoff_plot,
+    wilson_interval,
+    write_report,
+)
+from mppi_torch.analysis.tables import to_csv_text
+
+Z = 1.959963984540054
+
+
+def row(**over) -> dict:
+    """An mppi-run results row with the real keys; override what a test cares about."""
+    base = {
+        "task": "walk_straight", "method": "CubicSpline-k4", "sampler": "cubic", "num_knots": 4, "seed": 0,
+        "backend": "cpu", "N": 30, "H": 40, "lambda": 0.1, "weighting": "minmax", "nominal_mode": "trajectory",
+        "max_steps": 4000, "batch_size": 1, "success": True, "failure_reason": "none", "steps_to_goal": 487,
+        "steps_run": 487, "ms_per_iter_mean": 19.26, "ms_per_iter_std": 2.57, "action_rate": 0.0351,
+        "torque_rms": 6.71, "final_x": 1.02, "final_z": 0.29,
+    }
+    base.update(over)
+    return base
+
+
+def fail(steps: int, reason: str = "timeout", **over) -> dict:
+    return row(success=False, failure_reason=reason, steps_to_goal=steps, steps_run=steps, **over)
+
+
+def write_results(path: Path, rows: list[dict]) -> None:
+    path.mkdir(parents=True, exist_ok=True)
+    (path / "results.json").write_text(json.dumps(rows))
+
+
+@pytest.fixture
+def sweep(tmp_path: Path) -> Path:
+    """A small sweep over two tasks, nested at different depths, with a crashed run and decoys."""
+    root = tmp_path / "sweep"
+    write_results(root / "a" / "sampler=cubic", [row(seed=0, steps_to_goal=400, steps_run=400),
+                                                 row(seed=1, steps_to_goal=600, steps_run=600)])
+    write_results(root / "a" / "sampler=normal", [row(method="Normal", sampler="normal", num_knots=40),
+                                                  fail(4000, method="Normal", sampler="normal", num_knots=40, seed=1)])
+    write_results(root / "b" / "c" / "d" / "stairs", [row(task="stairs", steps_to_goal=900, steps_run=900),
+                                                      fail(1200, "fell", task="stairs", seed=1)])
+    # A crashed run: error message, no metrics.
+    write_results(root / "b" / "crash", [{"task": "stairs", "method": "Bezier-cp4", "sampler": "bezier", "seed": 0,
+                                          "success": False, "failure_reason": "error", "error": "boom: ValueError"}])
+    # Decoys: tool folders and temp files of atomic writes must be ignored.
+    write_results(root / "a" / "sampler=cubic" / ".hydra", [row(method="Decoy")])
+    (root / "a" / "sampler=cubic" / ".results.json.x1y2.tmp").write_text("[{")
+    return root
+
+
+# ---------------------------------------------------------------- load_runs
+
+
+def test_load_runs_tidy_rows_nested_dirs_and_error_row(sweep: Path):
+    df = load_runs(sweep)
+    assert len(df) == 7
+    assert "Decoy" not in set(df["method"])
+    assert df["success"].dtype == bool
+    assert df["seed"].dtype == np.int64  # present everywhere -> plain int
+    assert str(df["steps_to_goal"].dtype) == "Int64"  # the crash row lacks it -> nullable int
+    assert df["lambda"].dtype == float
+    assert set(df["run_dir"]) == {"a/sampler=cubic", "a/sampler=normal", "b/c/d/stairs", "b/crash"}
+    crash = df[df["run_dir"] == "b/crash"].iloc[0]
+    assert crash["failure_reason"] == "error" and crash["error"] == "boom: ValueError"
+    assert pd.isna(crash["steps_to_goal"]) and math.isnan(crash["ms_per_iter_mean"])
+    assert set(df.loc[df["run_dir"] != "b/crash", "error"]) == {""}
+    first = df.iloc[0]
+    assert list(df.columns[:3]) == ["task", "method", "sampler"] and df.columns[-1] == "run_dir"
+    assert first["N"] == 30 and first["H"] == 40 and first["backend"] == "cpu"
+
+
+def test_load_runs_normalises_empty_failure_reason(tmp_path: Path):
+    write_results(tmp_path / "r", [row(failure_reason=""), fail(50, reason="", seed=1)])
+    df = load_runs(tmp_path)
+    assert list(df["failure_reason"]) == ["none", "unknown"]
+
+
+def test_load_runs_missing_dir_names_path(tmp_path: Path):
+    missing = tmp_path / "nope"
+    with pytest.raises(FileNotFoundError, match="nope"):
+        load_runs(missing)
+
+
+def test_load_runs_without_results_names_path(tmp_path: Path):
+    (tmp_path / "empty" / ".hydra").mkdir(parents=True)
+    write_results(tmp_path / "empty" / ".hydra", [row()])
+    with pytest.raises(ValueError, match="empty"):
+        load_runs(tmp_path / "empty")
+
+
+def test_load_runs_skips_corrupt_file_with_warning(tmp_path: Path):
+    write_results(tmp_path / "good", [row()])
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "results.json").write_text("[{ not json")
+    with pytest.warns(UserWarning, match="bad"):
+        df = load_runs(tmp_path)
+    assert len(df) == 1
+
+
+# ---------------------------------------------------------------- statistics
+
+
+def test_wilson_matches_closed_form_and_scipy():
+    stats = pytest.importorskip("scipy.stats")
+    low, high = wilson_interval(3, 5)
+    # Hand computation of the Wilson score interval for 3/5.
+    p, n = 0.6, 5
+    centre = (p + Z**2 / (2 * n)) / (1 + Z**2 / n)
+    half = Z / (1 + Z**2 / n) * math.sqrt(p * (1 - p) / n + Z**2 / (4 * n**2))
+    assert (low, high) == pytest.approx((centre - half, centre + half), abs=1e-12)
+    assert (low, high) == pytest.approx((0.2307, 0.8824), abs=1e-4)
+    ci = stats.binomtest(3, 5).proportion_ci(confidence_level=0.95, method="wilson")
+    assert (low, high) == pytest.approx((ci.low, ci.high), abs=1e-9)
+    assert wilson_interval(5, 5)[1] == 1.0 and wilson_interval(0, 5)[0] == 0.0
+
+
+def _hand_df() -> pd.DataFrame:
+    rows = [
+        # stairs / CubicSpline-k4: 3 successes (400, 500, 600), a timeout, a fall at 1000.
+        row(task="stairs", seed=0, steps_to_goal=400, steps_run=400, ms_per_iter_mean=10.0, ms_per_iter_std=1.0),
+        row(task="stairs", seed=1, steps_to_goal=500, steps_run=500, ms_per_iter_mean=12.0, ms_per_iter_std=2.0),
+        row(task="stairs", seed=2, steps_to_goal=600, steps_run=600, ms_per_iter_mean=14.0, ms_per_iter_std=3.0),
+        fail(4000, task="stairs", seed=3, ms_per_iter_mean=11.0, ms_per_iter_std=1.5),
+        fail(1000, "fell", task="stairs", seed=4, ms_per_iter_mean=13.0, ms_per_iter_std=0.5),
+        # stairs / Normal: all time out.
+        fail(4000, task="stairs", method="Normal", seed=0),
+        fail(4000, task="stairs", method="Normal", seed=1),
+        # walk_straight: one episode of an unlisted method and one of a paper method.
+        row(method="Zeta-x9", steps_to_goal=300, steps_run=300),
+        row(method="LinearInterp-w10", steps_to_goal=700, steps_run=700),
+        row(method="Alpha-y1", steps_to_goal=800, steps_run=800),
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_summarize_order_and_counts():
+    s = summarize(_hand_df(), n_boot=200)
+    assert list(zip(s["task"], s["method"])) == [
+        ("walk_straight", "LinearInterp-w10"), ("walk_straight", "Alpha-y1"), ("walk_straight", "Zeta-x9"),
+        ("stairs", "Normal"), ("stairs", "CubicSpline-k4"),
+    ]
+    cs = s[(s["task"] == "stairs") & (s["method"] == "CubicSpline-k4")].iloc[0]
+    assert (cs["n"], cs["successes"], cs["success_pct"]) == (5, 3, 60.0)
+    assert (cs["success_ci_low"], cs["success_ci_high"]) == pytest.approx((23.07, 88.24), abs=0.01)
+
+
+def test_summarize_steps_hand_computed():
+    s = summarize(_hand_df(), n_boot=500).set_index(["task", "method"])
+    cs = s.loc[("stairs", "CubicSpline-k4")]
+    assert cs["steps_success_mean"] == pytest.approx(500.0)
+    assert cs["steps_success_std"] == pytest.approx(100.0)  # ddof=1 over 400, 500, 600
+    capped = [400, 500, 600, 4000, 4000]  # the fall counts at the cap, not at step 1000
+    assert cs["steps_capped_mean"] == pytest.approx(1900.0)
+    assert cs["steps_capped_std"] == pytest.approx(statistics.stdev(capped))
+    assert cs["steps_recorded_mean"] == pytest.approx(statistics.mean([400, 500, 600, 4000, 1000]))
+    assert cs["steps_capped_ci_low"] <= 1900.0 <= cs["steps_capped_ci_high"]
+    assert 400 <= cs["steps_capped_ci_low"] and cs["steps_capped_ci_high"] <= 4000
+
+    normal = s.loc[("stairs", "Normal")]
+    assert math.isnan(normal["steps_success_mean"]) and math.isnan(normal["steps_success_std"])
+    assert (normal["steps_capped_mean"], normal["steps_capped_std"]) == (4000.0, 0.0)  # "4000 ± 0"
+    assert (normal["steps_capped_ci_low"], normal["steps_capped_ci_high"]) == (4000.0, 4000.0)
+
+    single = s.loc[("walk_straight", "Zeta-x9")]
+    assert single["steps_capped_mean"] == 300.0
+    for col in ("steps_capped_std", "steps_success_std", "steps_capped_ci_low", "ms_ci_high"):
+        assert math.isnan(single[col]), col
+
+
+def test_summarize_explicit_cap_and_population_std():
+    s = summarize(_hand_df(), cap=3000, n_boot=50, ddof=0).set_index(["task", "method"])
+    cs = s.loc[("stairs", "CubicSpline-k4")]
+    capped = [400, 500, 600, 3000, 3000]
+    assert cs["steps_capped_mean"] == pytest.approx(statistics.mean(capped))
+    assert cs["steps_capped_std"] == pytest.approx(statistics.pstdev(capped))
+    assert s.loc[("walk_straight", "Zeta-x9"), "steps_capped_std"] == 0.0  # ddof=0 defines it for n=1
+
+
+def test_summarize_pooled_ms_std_equals_std_over_all_iterations():
+    rng = np.random.default_rng(7)
+    lengths = [120, 300, 50]
+    iters = [rng.normal(loc, sd, size=k) for loc, sd, k in zip([10.0, 20.0, 15.0], [1.0, 3.0, 2.0], lengths)]
+    df = pd.DataFrame([
+        row(steps_to_goal=k, steps_run=k, ms_per_iter_mean=x.mean(), ms_per_iter_std=x.std()) for k, x in zip(lengths, iters)
+    ])
+    s = summarize(df, n_boot=100).iloc[0]
+    assert s["ms_std"] == pytest.approx(np.concatenate(iters).std(), rel=1e-12)
+    assert s["ms_mean"] == pytest.approx(np.mean([x.mean() for x in iters]))  # plain mean over episodes
+    assert pooled_iteration_std(np.array([5.0]), np.array([2.0])) == pytest.approx(2.0)
+
+
+def test_summarize_bootstrap_is_seeded_and_per_group():
+    df = _hand_df()
+    a = summarize(df, n_boot=300, seed=1)
+    b = summarize(df, n_boot=300, seed=1)
+    c = summarize(df, n_boot=300, seed=2)
+    pd.testing.assert_frame_equal(a, b)
+    key = (a["method"] == "CubicSpline-k4")
+    assert a.loc[key, "steps_capped_ci_low"].item() != c.loc[key, "steps_capped_ci_low"].item()
+    # A group's CI does not depend on which other groups are in the frame.
+    only = summarize(df[df["method"] == "CubicSpline-k4"], n_boot=300, seed=1)
+    assert only["steps_capped_ci_low"].item() == a.loc[key, "steps_capped_ci_low"].item()
+
+
+def test_summarize_tolerates_error_rows_without_metrics(sweep: Path):
+    s = summarize(load_runs(sweep), n_boot=50).set_index(["task", "method"])
+    bez = s.loc[("stairs", "Bezier-cp4")]
+    assert (bez["n"], bez["successes"], bez["errors"]) == (1, 0, 1)
+    assert math.isnan(bez["ms_mean"]) and math.isnan(bez["steps_success_mean"])
+    assert bez["steps_capped_mean"] == 4000.0  # the crash lacks max_steps: counted at the sweep's cap
+
+
+# ---------------------------------------------------------------- tables
+
+
+def test_format_table_paper_layout_and_undefined_cells():
+    s = summarize(_hand_df(), n_boot=200)
+    md = format_table(s, "stairs")
+    lines = md.strip().splitlines()
+    assert lines[0] == "| Method | Success (%) | Steps to Goal | Time (ms) |"
+    assert lines[2].startswith("| Normal | 0 | 4000.0 ± 0.0 |")
+    assert lines[3].startswith("| CubicSpline-k4 | 60 | 1900.0 ± ")
+    walk = format_table(s, "walk_straight", steps="success")
+    assert "| Zeta-x9 | 100 | 300.0 | 19.26 ± 2.57 |" in walk  # n=1: no "± std" on steps
+    assert "nan" not in (md + walk).lower()
+    assert "| Normal | 0 | - |" in format_table(s, "stairs", steps="success")
+    with pytest.raises(ValueError, match="big_box"):
+        format_table(s, "big_box")
+
+
+def test_format_table_ci_style():
+    df = pd.DataFrame([row(seed=i, steps_to_goal=400 + i, steps_run=400 + i) for i in range(5)])
+    md = format_table(summarize(df, n_boot=200), "walk_straight", ci=True)
+    assert "| CubicSpline-k4 | 100 [57, 100] | 402.0 ± 1.6 [" in md
+
+
+def test_csv_and_tables_never_contain_nan():
+    s = summarize(_hand_df(), n_boot=50)
+    text = to_csv_text(s) + format_tables(s, settings={"N": "30"}, source="x")
+    assert "nan" not in text.lower()
+    assert "## Stair climbing" in text and "N = 30" in text
+
+
+# ---------------------------------------------------------------- plots
+
+
+@pytest.mark.parametrize("plot", [radar_plot, tradeoff_plot, steps_bar, success_bar])
+def test_plots_written_non_empty(plot, tmp_path: Path):
+    s = summarize(_hand_df(), n_boot=100)
+    paths = plot(s, tmp_path / "figs", task="stairs")  # one task keeps the suite fast
+    assert [p.name for p in paths] == [f"stairs_{paths[0].stem.split('_', 1)[1]}.{ext}" for ext in ("png", "svg")]
+    for p in paths:
+        assert p.is_file()
+        if p.suffix == ".png":
+            assert p.stat().st_size > 5000
+        else:
+            assert "<svg" in p.read_text()
+    assert not list((tmp_path / "figs").glob(".*"))  # no temp files left behind
+    with pytest.raises(ValueError, match="big_box"):
+        plot(s, tmp_path / "figs", task="big_box")
+
+
+def test_import_has_no_side_effects():
+    code = "import sys, mppi_torch.analysis; print('matplotlib' in sys.modules, 'pandas' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
+
+
+# ---------------------------------------------------------------- report / CLI
+
+
+def test_write_report_files(sweep: Path):
+    paths = write_report(sweep, n_boot=50)
+    out = sweep / "report"
+    for name in ("summary.csv", "tables.md", "episodes.csv"):
+        assert (out / name).stat().st_size > 0
+    assert paths["tables"] == out / "tables.md"
+    assert len(paths["radar"]) == 4  # 2 tasks x PNG/SVG
+    md = (out / "tables.md").read_text()
+    assert str(sweep) in md and "N = 30" in md and "backend = cpu" in md and "lambda = 0.1" in md
+    assert len(pd.read_csv(out / "episodes.csv")) == 7
+    # The report folder holds no results.json, so re-running on the same sweep is stable.
+    assert len(load_runs(sweep)) == 7
+
+
+def _cli() -> list[str]:
+    script = shutil.which("mppi-report", path=str(Path(sys.executable).parent))
+    return [script] if script else [sys.executable, "-m", "mppi_torch.analysis.report"]
+
+
+def test_cli_writes_report_and_prints_tables(sweep: Path, tmp_path: Path):
+    out = tmp_path / "rep"
+    proc = subprocess.run([*_cli(), str(sweep), "--out", str(out), "--n-boot", "50"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "| Method | Success (%) | Steps to Goal | Time (ms) |" in proc.stdout
+    assert (out / "summary.csv").is_file() and (out / "walk_straight_radar.png").is_file()
+
+
+@pytest.mark.parametrize("make_empty", [False, True])
+def test_cli_bad_dir_one_line_error_exit_2(tmp_path: Path, make_empty: bool):
+    target = tmp_path / "nothing_here"
+    if make_empty:
+        target.mkdir()
+    proc = subprocess.run([*_cli(), str(target)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mppi-report: error:") and "nothing_here" in lines[0]
+
+
+def test_load_runs_counts_a_repeated_episode_once(tmp_path):
+    """Normal has no knots: a knot-count sweep runs it twice with identical settings."""
+    import json as _json
+    import warnings as _warnings
+
+    from mppi_torch.analysis import load_runs as _load
+
+    row = {"task": "walk_straight", "method": "Normal", "sampler": "normal", "num_knots": 40, "seed": 0,
+           "backend": "cpu", "N": 30, "H": 40, "lambda": 0.1, "weighting": "minmax", "nominal_mode": "trajectory",
+           "max_steps": 4000, "batch_size": 1, "success": False, "failure_reason": "timeout", "steps_to_goal": 4000,
+           "steps_run": 4000, "ms_per_iter_mean": 10.0, "ms_per_iter_std": 1.0, "action_rate": 0.1,
+           "torque_rms": 5.0, "final_x": 0.1, "final_z": 0.2}
+    for knots in (4, 8):
+        d = tmp_path / f"sampler=normal,sampler.num_knots={knots}"
+        d.mkdir()
+        (d / "results.json").write_text(_json.dumps([row]))
+    with _warnings.catch_warnings(record=True) as caught:
+        _warnings.simplefilter("always")
+        df = _load(tmp_path)
+    assert len(df) == 1
+    assert any("repeated episode" in str(w.message) for w in caught)
