@@ -15,7 +15,6 @@ import argparse
 import json
 import os
 import platform
-import time
 
 import mujoco
 import numpy as np
@@ -30,16 +29,7 @@ from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
 from mppi_torch.tasks.cost import LocomotionCost
 from mppi_torch.tasks.tracker import WaypointTracker
 
-
-def best_of(fn, repeats: int) -> float:
-    """Median seconds per call after one warm-up call."""
-    fn()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+from timing import median_seconds as best_of
 
 
 def main() -> None:

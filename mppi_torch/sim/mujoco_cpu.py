@@ -76,7 +76,7 @@ class CpuRolloutBackend:
         like = dict(device=controls.device, dtype=controls.dtype)
         costs = stage_cost(qpos.to(**like), qvel.to(**like), controls, slice(None)).sum(dim=-1)
         # a rollout MuJoCo had to reset or that went non-finite must not win the weighting
-        return torch.nan_to_num(costs, nan=float("inf"))
+        return torch.where(torch.isfinite(costs), costs, torch.full_like(costs, float("inf")))
 
     def close(self) -> None:
         if self._pool is not None:

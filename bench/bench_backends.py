@@ -1,0 +1,153 @@
+"""Both backends over N: raw step throughput, full MPPI iteration, graph vs eager; prints JSON.
+
+    python bench/bench_backends.py --backends cpu,warp --samples 30,256,1024,4096,16384 --horizon 40 \
+        [--task stairs] [--variants default,feet] [--repeats 10] [--eager-max 1024]
+
+Per (backend, planning-model variant, N), with B = 1 controller and H steps:
+- raw_steps_per_s: the floor. CPU: `mujoco.rollout` on preallocated arrays. Warp: a graph-captured
+  loop of plain `mjw.step` over the same N worlds.
+- iteration_ms: one full MPPI iteration (sampling + rollout + cost + update), the timing fence
+  included; iteration_steps_per_s = N*H / iteration time, and its ratio to the raw floor.
+- warp only: eager_rollout_ms (the same rollout uncaptured, N <= --eager-max) and graph_speedup;
+  kernels_per_step, the kernel launches of one eager `mjw.step` (warp's activity timing).
+Variants change only the planning model: default (the task's), feet (only the feet collide),
+pyramidal (pyramidal friction cones).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+
+import mujoco
+import numpy as np
+import torch
+from mujoco import rollout as mj_rollout
+
+from mppi_torch.app import compose_config
+from mppi_torch.episode import build_sampler
+from mppi_torch.mppi import MPPIConfig, MPPIController
+from mppi_torch.sim.models import build_model
+from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
+from mppi_torch.tasks.cost import LocomotionCost
+from mppi_torch.tasks.tracker import WaypointTracker
+
+from timing import median_seconds
+
+VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"}}
+
+
+def raw_cpu_steps_per_s(model: mujoco.MjModel, start: np.ndarray, controls: np.ndarray, repeats: int) -> float:
+    N, H, _ = controls.shape
+    nthread = os.cpu_count()
+    pool = mj_rollout.Rollout(nthread=nthread)
+    datas = [mujoco.MjData(model) for _ in range(nthread)]
+    init, state = np.tile(start, (N, 1)), np.empty((N, H, start.shape[0]))
+    seconds = median_seconds(lambda: pool.rollout([model] * N, datas, init, controls, state=state), repeats)
+    pool.close()
+    return N * H / seconds
+
+
+def kernels_per_step(backend) -> int | None:
+    """Kernel launches of one eager mjw.step on the backend's Data (None if warp cannot tell)."""
+    import mujoco_warp as mjw
+    import warp as wp
+
+    try:
+        wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
+        mjw.step(backend.m, backend.d)
+        results = wp.timing_end()
+    except Exception:  # older warp without activity timing
+        return None
+    return len(results)
+
+
+def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: int, eager_max: int) -> dict:
+    model_cfg = dataclasses.replace(cfg.task.planner_model, **VARIANTS[variant])
+    model = build_model(cfg.task.scene, model_cfg)
+    device = "cuda" if backend_name == "warp" else "cpu"
+    dtype = torch.float32 if backend_name == "warp" else torch.float64
+    like = dict(device=device, dtype=dtype)
+    sync = torch.cuda.synchronize if device == "cuda" else (lambda: None)
+    start = full_state_template(model, "home")
+    qpos0 = torch.tensor(start[1 : 1 + model.nq], **like)[None]
+    qvel0 = torch.tensor(start[1 + model.nq : 1 + model.nq + model.nv], **like)[None]
+    rng = np.random.default_rng(0)
+    controls_np = model.key("home").ctrl + 0.1 * rng.standard_normal((N, H, model.nu))
+
+    tracker = WaypointTracker(cfg.task, 1)
+    refs = tracker.references(qpos0.cpu().double().numpy(), H)
+    cost = LocomotionCost(cfg.task.cost, 1, H, **like)
+    cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
+    run_cfg = dataclasses.replace(cfg, backend=dataclasses.replace(cfg.backend, device=device, dtype=str(dtype).split(".")[1]),
+                                  mppi=dataclasses.replace(cfg.mppi, horizon=H, num_samples=N))
+    controller = MPPIController(build_sampler(run_cfg), MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting))
+    controller.reset(torch.tensor(model.key("home").ctrl, **like), 1)
+    gen = torch.Generator(device=device).manual_seed(0)
+
+    point = {"backend": backend_name, "variant": variant, "N": N, "H": H}
+    if backend_name == "cpu":
+        backend = CpuRolloutBackend(model)
+        point["raw_steps_per_s"] = raw_cpu_steps_per_s(model, start, controls_np, repeats)
+    else:
+        from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
+
+        backend = WarpRolloutBackend(model, 1, N, H)
+        point["nconmax"], point["njmax"] = backend.nconmax, backend.njmax
+
+    def iteration() -> None:
+        batch = controller.sample(gen)
+        controller.update(batch, backend.rollout_costs(qpos0, qvel0, batch.controls, cost))
+
+    iteration_s = median_seconds(iteration, repeats, sync)
+    point["iteration_ms"] = iteration_s * 1e3
+    point["iteration_steps_per_s"] = N * H / iteration_s
+    if backend_name == "warp":
+        controls = torch.tensor(controls_np, **like)[None]
+        graph_s = median_seconds(lambda: backend.rollout_costs(qpos0, qvel0, controls, cost), repeats, sync)
+        point["rollout_ms"] = graph_s * 1e3
+        if N <= eager_max:
+            backend.use_graph = False
+            eager_s = median_seconds(lambda: backend.rollout_costs(qpos0, qvel0, controls, cost), max(1, repeats // 5), sync)
+            backend.use_graph = True
+            point["eager_rollout_ms"] = eager_s * 1e3
+            point["graph_speedup"] = eager_s / graph_s
+        point["kernels_per_step"] = kernels_per_step(backend)
+        backend.check_overflow()
+        point["raw_steps_per_s"] = backend.raw_step_throughput(nsteps=H, repeats=repeats)
+    point["iteration_vs_raw"] = point["iteration_steps_per_s"] / point["raw_steps_per_s"]
+    backend.close()
+    return point
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--backends", default="cpu,warp")
+    parser.add_argument("--samples", default="30,256,1024,4096,16384")
+    parser.add_argument("--horizon", type=int, default=40)
+    parser.add_argument("--task", default="stairs")
+    parser.add_argument("--variants", default="default")
+    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--eager-max", type=int, default=1024)
+    parser.add_argument("--cpu-max", type=int, default=16384, help="largest N for the CPU backend")
+    args = parser.parse_args()
+
+    cfg = compose_config([f"task={args.task}"])
+    points = []
+    for backend_name in args.backends.split(","):
+        for variant in args.variants.split(","):
+            for N in (int(n) for n in args.samples.split(",")):
+                if backend_name == "cpu" and N > args.cpu_max:
+                    continue
+                points.append(bench_point(cfg, backend_name, variant, N, args.horizon, args.repeats, args.eager_max))
+                print(json.dumps(points[-1]), flush=True)
+    print(json.dumps({
+        "bench": "backends", "task": args.task, "cpus": os.cpu_count(), "mujoco": mujoco.__version__,
+        "gpu": torch.cuda.get_device_name() if torch.cuda.is_available() else None, "points": points,
+    }, indent=1))
+
+
+if __name__ == "__main__":
+    main()
