@@ -27,6 +27,7 @@ from torch import nn
 
 SAMPLER_NAMES = ("normal", "cubic", "bezier", "linear")
 SPLINE_BOUNDARY_CONDITIONS = ("not-a-knot", "natural", "clamped")
+NOISE_SCALE_MODES = ("paper", "matched")  # knot sigma as configured / variance-matched to Normal
 
 
 def knot_indices(horizon: int, num_knots: int) -> np.ndarray:
@@ -113,6 +114,39 @@ def linear_interp_basis(knot_times: np.ndarray, eval_times: np.ndarray) -> np.nd
     return np.stack([np.interp(eval_times, x, eye[j]) for j in range(x.shape[0])], axis=1)
 
 
+def _basis_array(basis: np.ndarray | torch.Tensor) -> np.ndarray:
+    """A 2-D float64 numpy copy of an (H, K) basis (numpy or torch, any device)."""
+    array = basis.detach().cpu().double().numpy() if isinstance(basis, torch.Tensor) else np.asarray(basis, dtype=np.float64)
+    if array.ndim != 2 or array.shape[0] < 1 or array.shape[1] < 1:
+        raise ValueError(f"basis must be a non-empty 2-D (H, K) matrix, got shape {array.shape}")
+    return array
+
+
+def per_step_variance_ratio(basis: np.ndarray | torch.Tensor) -> np.ndarray:
+    """Var(u_t) / sigma^2 for iid N(0, sigma^2) knot noise: sum_k basis[t, k]^2. Returns (H,).
+
+    All ones for the identity basis (Normal) and 1 at the knots of the interpolating bases
+    (linear, cubic). Between knots hat functions (linear) give < 1, as they average independent
+    knots; cubic splines go either side of 1 (their overshoot); Bernstein (Bezier) dips inside.
+    """
+    return np.sum(np.square(_basis_array(basis)), axis=1)
+
+
+def variance_matching_scale(basis: np.ndarray | torch.Tensor) -> float:
+    """Factor on the knot sigma that gives the Normal sampler's per-step variance on average.
+
+    sqrt(H / sum_{t,k} basis[t, k]^2) for an (H, K) basis: with knot sigma multiplied by it, the
+    per-step control variance averaged over the horizon, mean_t Var(u_t), equals sigma^2. It
+    matches the horizon average, not every step: the ratio still varies along the horizon (see
+    per_step_variance_ratio), and clipping to the actuator limits is not accounted for.
+    """
+    array = _basis_array(basis)
+    total = float(np.sum(np.square(array)))
+    if not total > 0:
+        raise ValueError(f"basis has zero energy (sum of squares {total}); no scale matches its variance")
+    return math.sqrt(array.shape[0] / total)
+
+
 @dataclass
 class SampleBatch:
     """One iteration's samples.
@@ -179,6 +213,19 @@ class Sampler(nn.Module):
     def label(self) -> str:
         """Method name as the paper writes it, e.g. 'CubicSpline-k4'."""
         return self.name
+
+    def noise_scale_for(self, mode: str) -> float:
+        """Multiplier on the knot sigma for a noise mode in NOISE_SCALE_MODES.
+
+        'paper': 1.0, the sigma as configured (the paper's comparison); 'matched': the
+        variance_matching_scale of the basis, so the horizon-averaged per-step control variance
+        equals that of the Normal sampler with the same sigma (exactly 1 for Normal).
+        """
+        if mode == "paper":
+            return 1.0
+        if mode == "matched":
+            return variance_matching_scale(self.basis)
+        raise ValueError(f"unknown noise scale mode {mode!r}; choose one of {NOISE_SCALE_MODES}")
 
     def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
         """Nominal knot values read off a trajectory: (..., H, m) -> (..., K, m)."""

@@ -1,0 +1,89 @@
+"""Variance matching of interpolated knot noise to the Normal sampler's per-step noise."""
+
+import numpy as np
+import pytest
+import torch
+
+from mppi_torch.samplers import (
+    NOISE_SCALE_MODES,
+    make_sampler,
+    per_step_variance_ratio,
+    variance_matching_scale,
+)
+
+H, M = 40, 12
+SIGMA = [0.06, 0.1, 0.1] * 4
+WIDE = ([-1e3] * M, [1e3] * M)  # no clipping: clipping would shrink the variance
+METHODS = [("normal", None), ("cubic", 4), ("cubic", 8), ("bezier", 4), ("linear", 10)]
+NUM_SAMPLES = 20000
+
+
+def sampler_of(name, num_knots):
+    return make_sampler(name, H, SIGMA, *WIDE, num_knots=num_knots)
+
+
+def horizon_mean_variance_ratio(sampler, scale, seed=0):
+    """Monte Carlo mean_t Var(u_t) / sigma^2, averaged over joints, with sigma scaled by `scale`."""
+    generator = torch.Generator().manual_seed(seed)
+    nominal = torch.zeros(1, sampler.num_knots, M, dtype=torch.float64)
+    batch = sampler.sample(nominal, NUM_SAMPLES, generator=generator, sigma=sampler.sigma * scale)
+    variance = batch.controls[0].var(dim=0)  # (H, m) over samples
+    return float((variance.mean(dim=0) / sampler.sigma**2).mean())
+
+
+@pytest.mark.parametrize("name,num_knots", METHODS)
+def test_matched_scale_gives_normal_variance_on_average(name, num_knots):
+    sampler = sampler_of(name, num_knots)
+    ratio = horizon_mean_variance_ratio(sampler, sampler.noise_scale_for("matched"))
+    assert ratio == pytest.approx(1.0, rel=0.02)
+
+
+@pytest.mark.parametrize("name,num_knots", METHODS)
+def test_paper_scale_is_one_and_keeps_interpolation_variance(name, num_knots):
+    sampler = sampler_of(name, num_knots)
+    assert sampler.noise_scale_for("paper") == 1.0
+    # unscaled, the Monte Carlo variance is the basis' mean per-step ratio, 1 / scale^2
+    expected = float(per_step_variance_ratio(sampler.basis).mean())
+    assert expected == pytest.approx(variance_matching_scale(sampler.basis) ** -2, rel=1e-12)
+    assert horizon_mean_variance_ratio(sampler, 1.0, seed=1) == pytest.approx(expected, rel=0.02)
+
+
+def test_normal_factor_is_exactly_one():
+    sampler = sampler_of("normal", None)
+    assert sampler.noise_scale_for("matched") == 1.0
+    np.testing.assert_array_equal(per_step_variance_ratio(sampler.basis), np.ones(H))
+
+
+def test_linear_ratio_is_one_at_knots_and_below_between():
+    sampler = sampler_of("linear", 10)
+    ratio = per_step_variance_ratio(sampler.basis)
+    knots = sampler.knot_index.numpy()
+    np.testing.assert_allclose(ratio[knots], 1.0, atol=1e-12)
+    between = np.setdiff1d(np.arange(H), knots)
+    assert np.all(ratio[between] < 1.0)
+    assert variance_matching_scale(sampler.basis) > 1.0
+
+
+def test_per_step_ratio_matches_monte_carlo():
+    sampler = sampler_of("cubic", 4)
+    generator = torch.Generator().manual_seed(2)
+    batch = sampler.sample(torch.zeros(1, 4, M, dtype=torch.float64), NUM_SAMPLES, generator=generator)
+    measured = (batch.controls[0].var(dim=0) / sampler.sigma**2).mean(dim=1).numpy()  # (H,)
+    np.testing.assert_allclose(measured, per_step_variance_ratio(sampler.basis), rtol=0.03)
+
+
+def test_numpy_and_torch_bases_agree():
+    basis = sampler_of("bezier", 4).basis
+    assert variance_matching_scale(basis) == variance_matching_scale(basis.numpy())
+
+
+def test_bad_mode_lists_choices():
+    with pytest.raises(ValueError, match=r"'loud'.*paper.*matched"):
+        sampler_of("cubic", 4).noise_scale_for("loud")
+    assert NOISE_SCALE_MODES == ("paper", "matched")
+
+
+@pytest.mark.parametrize("basis", [np.zeros((4, 2)), np.ones(5), np.zeros((0, 3))])
+def test_degenerate_basis_is_rejected(basis):
+    with pytest.raises(ValueError, match="basis"):
+        variance_matching_scale(basis)
