@@ -37,9 +37,10 @@ def compose_config(overrides: Sequence[str] = ()) -> RunConfig:
 def sampler_label(sampler: SamplerConfig) -> str:
     """The paper's name of a method, e.g. 'CubicSpline-k4'."""
     k = sampler.num_knots
-    return {"normal": "Normal", "cubic": f"CubicSpline-k{k}", "bezier": f"Bezier-cp{k}", "linear": f"LinearInterp-w{k}"}[
+    name = {"normal": "Normal", "cubic": f"CubicSpline-k{k}", "bezier": f"Bezier-cp{k}", "linear": f"LinearInterp-w{k}"}[
         sampler.name
     ]
+    return name if sampler.noise_mode == "paper" else f"{name} ({sampler.noise_mode})"
 
 
 def episode_specs(cfg: RunConfig) -> list:
@@ -64,6 +65,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "lambda": cfg.mppi.temperature,
         "weighting": cfg.mppi.weighting,
         "nominal_mode": cfg.mppi.nominal_mode,
+        "noise_mode": sampler.noise_mode,
         "max_steps": cfg.max_steps,
         "batch_size": batch_size,
     }

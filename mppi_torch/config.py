@@ -89,6 +89,9 @@ class SamplerConfig:
     name: str = "cubic"
     num_knots: Optional[int] = 4  # knots / control points / waypoints; ignored by 'normal'
     boundary: str = "not-a-knot"  # cubic spline end condition
+    # "paper": sigma as configured; "matched": knot sigma scaled so the horizon-averaged per-step
+    # control variance equals the Normal sampler's (tells a structure effect from a noise-level one)
+    noise_mode: str = "paper"
 
 
 @dataclass
@@ -140,7 +143,7 @@ def register_schemas() -> None:
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
-    from .samplers import SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
+    from .samplers import NOISE_SCALE_MODES, SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
     from .mppi import NOMINAL_MODES, WEIGHTINGS
 
     m = cfg.mppi
@@ -158,6 +161,7 @@ def validate_run_config(cfg: Any) -> None:
             2 <= s.num_knots <= m.horizon,
             f"sampler.num_knots K={s.num_knots} must satisfy 2 <= K <= H={m.horizon}",
         )
+    _check(s.noise_mode in NOISE_SCALE_MODES, f"sampler.noise_mode={s.noise_mode!r}; valid: {list(NOISE_SCALE_MODES)}")
     _check(
         s.boundary in SPLINE_BOUNDARY_CONDITIONS,
         f"sampler.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}",

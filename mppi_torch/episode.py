@@ -8,6 +8,7 @@ episode's numbers are those it would have alone (per-episode generators, per-epi
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -16,11 +17,12 @@ import numpy as np
 import torch
 
 from .config import RunConfig, SamplerConfig
-from .metrics import EpisodeMetrics, episode_metrics
+from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, make_sampler
 from .sim.base import Plant, RolloutBackend
+from .sim.models import build_model
 from .tasks.cost import LocomotionCost
 from .tasks.tracker import WaypointTracker
 
@@ -59,6 +61,7 @@ class _ControllerGroup:
     controller: MPPIController
     rows: torch.Tensor  # (B_g,) long indices into the batch
     generators: list[torch.Generator]
+    noise_scale: float  # 1, or the variance-matching factor of the sampler's basis
 
 
 def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: dict) -> list[_ControllerGroup]:
@@ -66,7 +69,8 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     by_sampler: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
         sc = ep.sampler or cfg.sampler
-        by_sampler.setdefault((sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary), []).append(b)
+        key = (sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary, sc.noise_mode)
+        by_sampler.setdefault(key, []).append(b)
     groups = []
     for rows in by_sampler.values():
         sampler = build_sampler(cfg, episodes[rows[0]].sampler)
@@ -74,14 +78,13 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
         initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), sampler.action_dim), **like)
         controller.reset(initial, len(rows))
         generators = [torch.Generator(device=like["device"]).manual_seed(int(episodes[b].seed)) for b in rows]
-        groups.append(_ControllerGroup(controller, torch.tensor(rows, device=like["device"]), generators))
+        scale = sampler.noise_scale_for((episodes[rows[0]].sampler or cfg.sampler).noise_mode)
+        groups.append(_ControllerGroup(controller, torch.tensor(rows, device=like["device"]), generators, scale))
     return groups
 
 
 def build_backend(cfg: RunConfig, batch_size: int) -> tuple[RolloutBackend, Plant]:
     """Planning-model rollout backend and plant for the configured backend."""
-    from .sim.models import build_model
-
     planner = build_model(cfg.task.scene, cfg.task.planner_model)
     plant_model = build_model(cfg.task.scene, cfg.task.plant_model)
     if cfg.backend.name == "cpu":
@@ -148,7 +151,7 @@ def run_episodes(
             sigma = torch.as_tensor(refs["sigma"], **like)
             batches = []
             for group in groups:
-                batches.append(group.controller.sample(group.generators, sigma[group.rows]))
+                batches.append(group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale))
                 controls[group.rows] = batches[-1].controls
             costs = backend.rollout_costs(qpos.to(**like), qvel.to(**like), controls, cost)
             for group, batch in zip(groups, batches):
@@ -184,6 +187,7 @@ def run_episodes(
             plant.close()
 
     failure[~tracker.success & (failure == "")] = "timeout"
+    plant_model = build_model(cfg.task.scene, cfg.task.plant_model)  # CPU copy for the contact replay
     results = []
     for b, episode in enumerate(episodes):
         n = int(steps_run[b])
@@ -193,6 +197,7 @@ def run_episodes(
             success, "none" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
             ep_trace["iter_ms"], ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
+        metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.plant_model.timestep))
         results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))
     return results
 

@@ -32,6 +32,9 @@ class EpisodeMetrics:
     torque_rms: float
     final_x: float
     final_z: float
+    jerk_rms: float = 0.0
+    torque_peak: float = 0.0
+    foot_slip: float = 0.0
 
     def as_dict(self) -> dict:
         return asdict(self)

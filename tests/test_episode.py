@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
+import torch
 import pandas as pd
 import pytest
 
@@ -78,3 +79,17 @@ def test_a_batch_of_different_samplers_equals_their_single_runs():
         (alone,) = run_episodes(cfg, [spec])
         np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
         assert result.sampler == spec.sampler
+
+
+def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
+    from mppi_torch.app import sampler_label
+    from mppi_torch.episode import EpisodeSpec, _controller_groups
+    from mppi_torch.samplers import variance_matching_scale
+
+    cfg = compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched"])
+    (group,) = _controller_groups(cfg, [EpisodeSpec(0)], dict(device="cpu", dtype=torch.float64))
+    assert group.noise_scale == pytest.approx(variance_matching_scale(group.controller.sampler.basis))
+    assert group.noise_scale > 1.2  # a 4-point Bezier curve averages its noise away strongly
+    assert sampler_label(cfg.sampler) == "Bezier-cp4 (matched)"
+    (result,) = run_episodes(cfg, [0])
+    assert result.metrics.steps_run == 30 and result.metrics.jerk_rms > 0 and result.metrics.foot_slip >= 0
