@@ -112,11 +112,25 @@ class MPPISettings:
 
 
 @dataclass
+class DisturbanceSettings:
+    """Disturbances on the plant only (see mppi_torch.sim.disturbances)."""
+
+    push_impulse: float = 0.0  # N s per push
+    push_interval_steps: int = 200
+    push_duration_steps: int = 10
+    friction_scale: float = 1.0
+    payload_mass: float = 0.0  # kg on the trunk
+    action_delay_steps: int = 0
+    contact_solref: Optional[List[float]] = None
+
+
+@dataclass
 class RunConfig:
     task: TaskConfig = MISSING
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     backend: BackendConfig = field(default_factory=BackendConfig)
     mppi: MPPISettings = field(default_factory=MPPISettings)
+    disturbance: DisturbanceSettings = field(default_factory=DisturbanceSettings)
     seed: int = 0
     max_steps: int = 4000
     num_episodes: int = 1
@@ -202,6 +216,23 @@ def validate_run_config(cfg: Any) -> None:
                 sc.num_knots is not None and 2 <= sc.num_knots <= m.horizon,
                 f"batch_samplers[{i}].num_knots K={sc.num_knots} must satisfy 2 <= K <= H={m.horizon}",
             )
+    d = cfg.disturbance
+    _check(d.push_impulse >= 0, f"disturbance.push_impulse={d.push_impulse} must be >= 0 (N s)")
+    _check(d.push_interval_steps >= 1, f"disturbance.push_interval_steps={d.push_interval_steps} must be >= 1")
+    _check(
+        1 <= d.push_duration_steps <= d.push_interval_steps,
+        f"disturbance.push_duration_steps={d.push_duration_steps} must be in [1, push_interval_steps={d.push_interval_steps}]",
+    )
+    _check(d.friction_scale > 0, f"disturbance.friction_scale={d.friction_scale} must be > 0")
+    _check(d.payload_mass >= 0, f"disturbance.payload_mass={d.payload_mass} must be >= 0 (kg)")
+    _check(d.action_delay_steps >= 0, f"disturbance.action_delay_steps={d.action_delay_steps} must be >= 0")
+    _check(d.contact_solref is None or len(d.contact_solref) == 2, "disturbance.contact_solref must be [timeconst, dampratio]")
+    ratio = t.planner_model.timestep / t.plant_model.timestep
+    _check(
+        abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
+        f"task.plant_model.timestep={t.plant_model.timestep} must divide the control period "
+        f"(task.planner_model.timestep={t.planner_model.timestep}) a whole number of times",
+    )
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
 

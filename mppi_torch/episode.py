@@ -22,6 +22,7 @@ from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, make_sampler
 from .sim.base import Plant, RolloutBackend
+from .sim.disturbances import DisturbanceConfig, DisturbedPlant, perturb_plant_model
 from .sim.models import build_model
 from .tasks.cost import LocomotionCost
 from .tasks.tracker import WaypointTracker
@@ -83,18 +84,42 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     return groups
 
 
-def build_backend(cfg: RunConfig, batch_size: int) -> tuple[RolloutBackend, Plant]:
-    """Planning-model rollout backend and plant for the configured backend."""
+def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None = None) -> tuple[RolloutBackend, Plant]:
+    """Planning-model rollout backend and plant for the configured backend.
+
+    The plant steps `planner dt / plant dt` times per control step, carries the configured
+    disturbances (model changes, pushes from per-episode streams of `seeds`, action delay).
+    """
     planner = build_model(cfg.task.scene, cfg.task.planner_model)
-    plant_model = build_model(cfg.task.scene, cfg.task.plant_model)
+    plant_model = build_plant_model(cfg)
+    substeps = round(cfg.task.planner_model.timestep / cfg.task.plant_model.timestep)
     if cfg.backend.name == "cpu":
         from .sim.mujoco_cpu import CpuPlant, CpuRolloutBackend
 
-        return CpuRolloutBackend(planner, cfg.backend.nthread), CpuPlant(plant_model, batch_size, cfg.task.start_keyframe)
-    from .sim.mujoco_warp import WarpPlant, WarpRolloutBackend  # imported lazily: needs warp
+        backend: RolloutBackend = CpuRolloutBackend(planner, cfg.backend.nthread)
+        plant: Plant = CpuPlant(plant_model, batch_size, cfg.task.start_keyframe, substeps=substeps)
+    else:
+        from .sim.mujoco_warp import WarpPlant, WarpRolloutBackend  # imported lazily: needs warp
 
-    backend = WarpRolloutBackend(planner, batch_size=batch_size, num_samples=cfg.mppi.num_samples, horizon=cfg.mppi.horizon)
-    return backend, WarpPlant(plant_model, batch_size, cfg.task.start_keyframe)
+        backend = WarpRolloutBackend(planner, batch_size=batch_size, num_samples=cfg.mppi.num_samples, horizon=cfg.mppi.horizon)
+        plant = WarpPlant(plant_model, batch_size, cfg.task.start_keyframe, substeps=substeps)
+    dist = _disturbance(cfg)
+    if not dist.is_null():
+        plant = DisturbedPlant(plant, dist, seeds if seeds is not None else range(batch_size), cfg.task.planner_model.timestep)
+    return backend, plant
+
+
+def _disturbance(cfg: RunConfig) -> DisturbanceConfig:
+    d = cfg.disturbance
+    return DisturbanceConfig(
+        d.push_impulse, d.push_interval_steps, d.push_duration_steps, d.friction_scale, d.payload_mass,
+        d.action_delay_steps, list(d.contact_solref) if d.contact_solref else None,
+    )
+
+
+def build_plant_model(cfg: RunConfig):
+    """The plant's MjModel: the task's plant_model physics with the model-level disturbances."""
+    return perturb_plant_model(build_model(cfg.task.scene, cfg.task.plant_model), _disturbance(cfg))
 
 
 def run_episodes(
@@ -117,7 +142,7 @@ def run_episodes(
     like = dict(device=device, dtype=dtype)
     owns = backend is None
     if owns:
-        backend, plant = build_backend(cfg, B)
+        backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
     groups = _controller_groups(cfg, episodes, like)
     H, m, N = cfg.mppi.horizon, len(CTRL_MIN), cfg.mppi.num_samples
     controls = torch.empty(B, N, H, m, **like)
@@ -187,7 +212,7 @@ def run_episodes(
             plant.close()
 
     failure[~tracker.success & (failure == "")] = "timeout"
-    plant_model = build_model(cfg.task.scene, cfg.task.plant_model)  # CPU copy for the contact replay
+    plant_model = build_plant_model(cfg)  # CPU copy for the contact replay
     results = []
     for b, episode in enumerate(episodes):
         n = int(steps_run[b])

@@ -51,3 +51,7 @@ class Plant(Protocol):
     def diverged(self) -> torch.Tensor:
         """(B,) bool: the simulator flagged an instability (MuJoCo resets such data silently)."""
         ...
+
+    def set_trunk_wrench(self, wrench: torch.Tensor) -> None:
+        """World-frame force and torque (B, 6) on the trunk, held until set again (pushes)."""
+        ...

@@ -85,11 +85,16 @@ class CpuRolloutBackend:
 
 
 class CpuPlant:
-    """B independent MuJoCo copies of the plant model, started from a keyframe."""
+    """B independent MuJoCo copies of the plant model, started from a keyframe.
 
-    def __init__(self, model: mujoco.MjModel, batch_size: int, keyframe: str = "sit") -> None:
+    substeps: physics steps per control step (a plant with a finer timestep than the planner).
+    """
+
+    def __init__(self, model: mujoco.MjModel, batch_size: int, keyframe: str = "sit", substeps: int = 1) -> None:
         self.model = model
         self.keyframe_id = model.key(keyframe).id
+        self.substeps = int(substeps)
+        self.trunk_id = model.body("trunk").id
         self.datas = [mujoco.MjData(model) for _ in range(batch_size)]
         self.reset()
 
@@ -102,7 +107,14 @@ class CpuPlant:
         u = ctrl.detach().cpu().double().numpy()
         for b in np.nonzero(active.cpu().numpy())[0]:
             self.datas[b].ctrl[:] = u[b]
-            mujoco.mj_step(self.model, self.datas[b])
+            for _ in range(self.substeps):
+                mujoco.mj_step(self.model, self.datas[b])
+
+    def set_trunk_wrench(self, wrench: torch.Tensor) -> None:
+        """World-frame force and torque (B, 6) on the trunk, held until set again."""
+        w = wrench.detach().cpu().double().numpy()
+        for b, data in enumerate(self.datas):
+            data.xfrc_applied[self.trunk_id] = w[b]
 
     def state(self) -> tuple[torch.Tensor, torch.Tensor]:
         qpos = torch.from_numpy(np.stack([d.qpos for d in self.datas]))

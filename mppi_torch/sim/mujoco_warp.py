@@ -477,10 +477,13 @@ class WarpPlant:
         nconmax: int | None = None,
         njmax: int | None = None,
         use_graph: bool | None = None,
+        substeps: int = 1,
     ) -> None:
         _init_warp()
         self.model = model
         self.B = int(batch_size)
+        self.substeps = int(substeps)
+        self.trunk_id = model.body("trunk").id
         self.keyframe_id = model.key(keyframe).id
         self.wp_device = wp.get_device(device or default_device())
         self.device = torch.device(wp.device_to_torch(self.wp_device))
@@ -499,6 +502,7 @@ class WarpPlant:
         d = self.d
         self._views = {name: wp.to_torch(getattr(d, name)) for name in ("qpos", "qvel", "act", "time", "qacc_warmstart", "qacc", "actuator_force")}
         self._ctrl = wp.to_torch(d.ctrl)
+        self._xfrc = wp.to_torch(d.xfrc_applied)  # (B, nbody, 6)
         self._overflow = wp.to_torch(d.overflow)
         self._nacon = wp.to_torch(d.nacon)
         self._nefc = wp.to_torch(d.nefc)
@@ -549,7 +553,8 @@ class WarpPlant:
         active = active.to(self.device, torch.bool)
         saved = {k: v.clone() for k, v in self._views.items()}
         self._ctrl.copy_(ctrl.detach())
-        self._mjw_step()
+        for _ in range(self.substeps):
+            self._mjw_step()
         inactive = ~active
         for k, v in self._views.items():
             if v.numel():
@@ -568,6 +573,10 @@ class WarpPlant:
 
     def state(self) -> tuple[torch.Tensor, torch.Tensor]:
         return self._views["qpos"].clone(), self._views["qvel"].clone()
+
+    def set_trunk_wrench(self, wrench: torch.Tensor) -> None:
+        """World-frame force and torque (B, 6) on the trunk, held until set again."""
+        self._xfrc[:, self.trunk_id].copy_(wrench.to(self._xfrc.device, self._xfrc.dtype))
 
     def actuator_force(self) -> torch.Tensor:
         return self._views["actuator_force"].clone()

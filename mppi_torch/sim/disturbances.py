@@ -1,0 +1,116 @@
+"""Disturbances that act on the plant only (the planner never sees them).
+
+- pushes: a horizontal impulse on the trunk every `push_interval_steps`, in a random direction
+  drawn from each episode's own generator, spread over `push_duration_steps` control steps;
+- friction and payload changes to the plant model;
+- actuation delay: the plant executes the action chosen `action_delay_steps` steps earlier.
+Model mismatch (cones, contact solref, timestep) is the plant_model config of the task.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Sequence
+
+import mujoco
+import numpy as np
+import torch
+
+from .base import Plant
+
+
+@dataclass
+class DisturbanceConfig:
+    push_impulse: float = 0.0  # N s per push (Go1: ~12.7 kg, so 4 N s is ~0.3 m/s)
+    push_interval_steps: int = 200
+    push_duration_steps: int = 10
+    friction_scale: float = 1.0  # multiplies the sliding friction of every plant geom
+    payload_mass: float = 0.0  # kg added to the trunk (inertia scaled with it)
+    action_delay_steps: int = 0
+    contact_solref: Sequence[float] | None = None  # plant geoms' solref (timeconst, dampratio)
+
+    def is_null(self) -> bool:
+        return (
+            self.push_impulse == 0 and self.friction_scale == 1 and self.payload_mass == 0
+            and self.action_delay_steps == 0 and not self.contact_solref
+        )
+
+
+def perturb_plant_model(model: mujoco.MjModel, dist: DisturbanceConfig) -> mujoco.MjModel:
+    """Apply the model-level disturbances to a (plant) model in place and return it."""
+    model.geom_friction[:, 0] *= dist.friction_scale
+    if dist.payload_mass:
+        trunk = model.body("trunk").id
+        scale = (model.body_mass[trunk] + dist.payload_mass) / model.body_mass[trunk]
+        model.body_mass[trunk] *= scale
+        model.body_inertia[trunk] *= scale
+    if dist.contact_solref:
+        model.geom_solref[:] = np.asarray(dist.contact_solref, dtype=np.float64)
+    return model
+
+
+class DisturbedPlant:
+    """A Plant whose actions are delayed and whose trunk gets pushed; otherwise the wrapped plant."""
+
+    def __init__(self, plant: Plant, dist: DisturbanceConfig, seeds: Sequence[int], dt: float) -> None:
+        self.plant = plant
+        self.dist = dist
+        self.seeds = list(seeds)
+        self.dt = dt
+        self.reset()
+
+    def reset(self) -> None:
+        self.plant.reset()
+        self.step_count = 0
+        self.queue: deque[torch.Tensor] = deque()
+        # pushes draw from their own streams, so they do not change the controller's samples
+        self.rngs = [np.random.default_rng([int(s), 0x505553]) for s in self.seeds]
+        self.push_force: torch.Tensor | None = None
+        self.pushes: list[tuple[int, int, float, float]] = []  # (step, episode, fx, fy) for the trace
+
+    def _wrench_for_step(self, batch: int) -> torch.Tensor | None:
+        d = self.dist
+        if d.push_impulse <= 0:
+            return None
+        phase = self.step_count % d.push_interval_steps
+        if self.step_count > 0 and phase == 0:
+            force = d.push_impulse / (d.push_duration_steps * self.dt)
+            angles = np.array([rng.uniform(0.0, 2.0 * np.pi) for rng in self.rngs])
+            self.push_force = torch.zeros(batch, 6, dtype=torch.float64)
+            self.push_force[:, 0] = torch.from_numpy(force * np.cos(angles))
+            self.push_force[:, 1] = torch.from_numpy(force * np.sin(angles))
+            self.pushes += [(self.step_count, b, float(f[0]), float(f[1])) for b, f in enumerate(self.push_force.numpy())]
+        if self.push_force is not None and phase >= d.push_duration_steps:
+            self.push_force = None
+            return torch.zeros(batch, 6, dtype=torch.float64)
+        return self.push_force
+
+    def step(self, ctrl: torch.Tensor, active: torch.Tensor) -> None:
+        self.queue.append(ctrl.detach().clone())
+        # until `delay` actions exist, the oldest one stands in for the missing ones
+        applied = self.queue.popleft() if len(self.queue) > self.dist.action_delay_steps else self.queue[0]
+        wrench = self._wrench_for_step(ctrl.shape[0])
+        if wrench is not None:
+            self.plant.set_trunk_wrench(wrench)
+        self.plant.step(applied, active)
+        self.step_count += 1
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.plant.model
+
+    def state(self):
+        return self.plant.state()
+
+    def actuator_force(self):
+        return self.plant.actuator_force()
+
+    def diverged(self):
+        return self.plant.diverged()
+
+    def set_trunk_wrench(self, wrench: torch.Tensor) -> None:
+        self.plant.set_trunk_wrench(wrench)
+
+    def close(self) -> None:
+        self.plant.close()
