@@ -67,6 +67,12 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "nominal_mode": cfg.mppi.nominal_mode,
         "noise_mode": sampler.noise_mode,
         "max_steps": cfg.max_steps,
+        "plant_cone": cfg.task.plant_model.cone,
+        "plant_timestep": cfg.task.plant_model.timestep,
+        "push_impulse": cfg.disturbance.push_impulse,
+        "friction_scale": cfg.disturbance.friction_scale,
+        "payload_mass": cfg.disturbance.payload_mass,
+        "action_delay_steps": cfg.disturbance.action_delay_steps,
         "batch_size": batch_size,
     }
 

@@ -45,6 +45,29 @@ def write_report(
         "tables": write_text(out / "tables.md", format_tables(summary, settings=sweep_settings(df), source=str(sweep))),
     }
     paths.update(write_plots(summary, out))
+    paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed))
+    return paths
+
+
+def _write_axes(df, out: Path, *, n_boot: int, seed: int) -> dict[str, Path | list[Path]]:
+    """Tables and plots of every swept axis found in the results, and of smoothness."""
+    from ..io import write_text
+    from .axes import (axis_plot, format_axis_table, format_smoothness_table, smoothness_plot, smoothness_summary,
+                       summarize_axis, swept_axes)
+    from .tables import TASK_ORDER, ordered
+
+    paths: dict[str, Path | list[Path]] = {}
+    smooth = smoothness_summary(df, n_boot=n_boot, seed=seed)
+    if len(smooth.columns) > 3:
+        text = "\n\n".join(f"## {task}\n\n{format_smoothness_table(smooth, task)}" for task in ordered(smooth["task"], TASK_ORDER))
+        paths["smoothness_table"] = write_text(out / "smoothness.md", "# Control smoothness (mean [95% bootstrap CI])\n\n" + text + "\n")
+        paths["smoothness"] = smoothness_plot(smooth, out)
+    for axis in swept_axes(df):
+        summary = summarize_axis(df, axis, n_boot=n_boot, seed=seed)
+        text = "\n\n".join(f"## {task}\n\n{format_axis_table(summary, axis, task)}" for task in ordered(summary["task"], TASK_ORDER))
+        paths[f"{axis}_summary"] = write_csv(summary, out / f"summary_{axis}.csv")
+        paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", f"# Against {axis}\n\n" + text + "\n")
+        paths[axis] = axis_plot(summary, axis, out)
     return paths
 
 

@@ -177,7 +177,10 @@ def load_runs(sweep_dir: str | os.PathLike) -> "pd.DataFrame":
 
 # What makes two rows the same episode. A sweep such as `sampler=normal,cubic sampler.num_knots=4,8`
 # runs Normal (which has no knots) once per knot count: counting both would double its weight.
-EPISODE_IDENTITY = ("task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "max_steps")
+EPISODE_IDENTITY = (
+    "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "max_steps",
+    "plant_cone", "plant_timestep", "push_impulse", "friction_scale", "payload_mass", "action_delay_steps",
+)
 
 
 def _drop_repeated_episodes(df: "pd.DataFrame") -> "pd.DataFrame":

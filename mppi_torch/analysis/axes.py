@@ -1,0 +1,182 @@
+"""The study's other axes: a swept value (N, push impulse, friction, ...) and smoothness.
+
+`summarize_axis` repeats the paper-style summary for each value of a swept column;
+`smoothness_summary` aggregates the per-episode smoothness metrics with bootstrap CIs.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from .plots import _colours, _new_figure, _save
+from .tables import METHOD_ORDER, _group_rng, bootstrap_mean_ci, ordered, summarize
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+# swept columns a report looks for, with their axis labels
+AXES = {
+    "N": "samples N",
+    "push_impulse": "push impulse (N s)",
+    "friction_scale": "plant friction scale",
+    "payload_mass": "payload (kg)",
+    "action_delay_steps": "action delay (control steps)",
+    "plant_cone": "plant friction cone",
+    "plant_timestep": "plant timestep (s)",
+}
+SMOOTHNESS = {
+    "action_rate": "action rate (rad/step)",
+    "jerk_rms": "jerk RMS (rad/s^3)",
+    "torque_rms": "torque RMS (N m)",
+    "torque_peak": "torque peak (N m)",
+    "foot_slip": "foot slip (m)",
+}
+REAL_TIME_BUDGET_MS = 10.0  # one MPPI iteration per control step at 100 Hz
+
+
+def swept_axes(df: "pd.DataFrame") -> list[str]:
+    """The AXES columns that take more than one value in df."""
+    return [a for a in AXES if a in df.columns and df[a].nunique(dropna=True) > 1]
+
+
+def summarize_axis(df: "pd.DataFrame", axis: str, **summary_kwargs) -> "pd.DataFrame":
+    """`summarize` per value of `axis`; one row per (axis value, task, method), sorted by value."""
+    import pandas as pd
+
+    if axis not in df.columns:
+        raise ValueError(f"column {axis!r} is not in the results; swept columns found: {swept_axes(df)}")
+    parts = []
+    for value in sorted(df[axis].dropna().unique()):
+        part = summarize(df[df[axis] == value], **summary_kwargs)
+        part.insert(0, axis, value)
+        parts.append(part)
+    return pd.concat(parts, ignore_index=True)
+
+
+def smoothness_summary(df: "pd.DataFrame", *, n_boot: int = 2000, seed: int = 0) -> "pd.DataFrame":
+    """Per (task, method): mean and 95 % bootstrap CI of each smoothness metric present."""
+    import pandas as pd
+
+    metrics = [m for m in SMOOTHNESS if m in df.columns]
+    rows = []
+    for task in ordered(df["task"], ()):
+        dt = df[df["task"] == task]
+        for method in ordered(dt["method"], METHOD_ORDER):
+            g = dt[dt["method"] == method]
+            rng = _group_rng(seed, task, method)
+            row = {"task": task, "method": method, "n": len(g)}
+            for m in metrics:
+                values = pd.to_numeric(g[m], errors="coerce").to_numpy(dtype=float)
+                values = values[np.isfinite(values)]
+                row[f"{m}_mean"] = float(values.mean()) if values.size else math.nan
+                row[f"{m}_ci_low"], row[f"{m}_ci_high"] = bootstrap_mean_ci(values, rng, n_boot)
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def format_axis_table(axis_summary: "pd.DataFrame", axis: str, task: str) -> str:
+    """Markdown: success % [CI], steps (capped) and ms per iteration per method and axis value."""
+    rows = axis_summary[axis_summary["task"] == task]
+    methods = ordered(rows["method"], METHOD_ORDER)
+    lines = [f"| {AXES.get(axis, axis)} | " + " | ".join(methods) + " |", "| --- |" + " ---: |" * len(methods)]
+    for value in sorted(rows[axis].unique()):
+        cells = []
+        for method in methods:
+            r = rows[(rows[axis] == value) & (rows["method"] == method)]
+            if r.empty:
+                cells.append("-")
+                continue
+            r = r.iloc[0]
+            cells.append(
+                f"{r.success_pct:.0f}% [{r.success_ci_low:.0f}, {r.success_ci_high:.0f}]; "
+                f"{r.steps_capped_mean:.0f} steps; {r.ms_mean:.1f} ms"
+            )
+        lines.append(f"| {value} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def format_smoothness_table(smooth: "pd.DataFrame", task: str) -> str:
+    rows = smooth[smooth["task"] == task]
+    metrics = [m for m in SMOOTHNESS if f"{m}_mean" in rows.columns]
+    lines = ["| Method | n | " + " | ".join(SMOOTHNESS[m] for m in metrics) + " |", "| --- | ---: |" + " ---: |" * len(metrics)]
+    for _, r in rows.iterrows():
+        cells = [
+            "-" if math.isnan(r[f"{m}_mean"]) else
+            f"{r[f'{m}_mean']:.4g}" + ("" if math.isnan(r[f"{m}_ci_low"]) else f" [{r[f'{m}_ci_low']:.4g}, {r[f'{m}_ci_high']:.4g}]")
+            for m in metrics
+        ]
+        lines.append(f"| {r.method} | {r.n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLike, *,
+              formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+    """Per task: success rate (with Wilson CIs) and steps to goal against the swept value.
+
+    For axis N the second panel also carries ms per iteration (right axis, dashed) and the
+    100 Hz real-time budget, so one figure shows the cheapest method that succeeds in real time.
+    """
+    out, paths = Path(out_dir), []
+    colours = _colours(axis_summary)
+    numeric = np.issubdtype(axis_summary[axis].dtype, np.number)
+    for task in ordered(axis_summary["task"], ()):
+        rows = axis_summary[axis_summary["task"] == task]
+        fig, ax = _new_figure(7.0, 6.0)
+        ax.remove()
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        for method in ordered(rows["method"], METHOD_ORDER):
+            r = rows[rows["method"] == method].sort_values(axis)
+            x = r[axis].to_numpy() if numeric else np.arange(len(r))
+            err = np.vstack([(r.success_pct - r.success_ci_low).clip(lower=0), (r.success_ci_high - r.success_pct).clip(lower=0)])
+            top.errorbar(x, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=method)
+            bottom.plot(x, r.steps_capped_mean, marker="o", color=colours[method], label=method)
+        if axis == "N":
+            right = bottom.twinx()
+            for method in ordered(rows["method"], METHOD_ORDER):
+                r = rows[rows["method"] == method].sort_values(axis)
+                right.plot(r[axis], r.ms_mean, linestyle="--", marker="x", color=colours[method], alpha=0.7)
+            right.axhline(REAL_TIME_BUDGET_MS, color="red", linestyle=":", label="100 Hz budget (10 ms)")
+            right.set_ylabel("ms per MPPI iteration (dashed)")
+            right.legend(loc="upper right", fontsize=7)
+            for a in (top, bottom, right):
+                a.set_xscale("log", base=2)
+        if not numeric:
+            bottom.set_xticks(np.arange(rows[axis].nunique()), sorted(rows[axis].unique()))
+        top.set_ylabel("success (%)")
+        top.set_ylim(-5, 105)
+        bottom.set_ylabel("steps to goal (failures at cap)")
+        bottom.set_xlabel(AXES.get(axis, axis))
+        top.legend(fontsize=7, loc="lower right")
+        top.set_title(f"{task}: success and steps against {AXES.get(axis, axis)}")
+        paths += _save(fig, out, f"{task}_{axis}", formats)
+    return paths
+
+
+def smoothness_plot(smooth: "pd.DataFrame", out_dir: str | os.PathLike, *,
+                    formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+    """Per task: one bar panel per smoothness metric, methods side by side, 95 % CIs."""
+    out, paths = Path(out_dir), []
+    colours = _colours(smooth)
+    metrics = [m for m in SMOOTHNESS if f"{m}_mean" in smooth.columns]
+    for task in ordered(smooth["task"], ()):
+        rows = smooth[smooth["task"] == task]
+        fig, ax = _new_figure(3.0 * len(metrics), 3.5)
+        ax.remove()
+        axes = np.atleast_1d(fig.subplots(1, len(metrics)))
+        methods = ordered(rows["method"], METHOD_ORDER)
+        for a, m in zip(axes, metrics):
+            r = rows.set_index("method").loc[methods]
+            mean = r[f"{m}_mean"].to_numpy(dtype=float)
+            err = np.vstack([np.nan_to_num(mean - r[f"{m}_ci_low"].to_numpy(dtype=float)).clip(0),
+                             np.nan_to_num(r[f"{m}_ci_high"].to_numpy(dtype=float) - mean).clip(0)])
+            a.bar(np.arange(len(methods)), np.nan_to_num(mean), yerr=err, capsize=3, color=[colours[x] for x in methods])
+            a.set_xticks(np.arange(len(methods)), methods, rotation=45, ha="right", fontsize=7)
+            a.set_title(SMOOTHNESS[m], fontsize=9)
+        fig.suptitle(f"{task}: control smoothness")
+        paths += _save(fig, out, f"{task}_smoothness", formats)
+    return paths

@@ -1,0 +1,57 @@
+"""Swept-axis and smoothness summaries, tables and plots on hand-built episode rows."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mppi_torch.analysis.axes import (
+    axis_plot, format_axis_table, format_smoothness_table, smoothness_plot, smoothness_summary, summarize_axis,
+    swept_axes,
+)
+
+
+def frame():
+    rows = []
+    for N, successes in ((16, 1), (64, 3)):
+        for seed in range(3):
+            ok = seed < successes
+            rows.append({
+                "task": "stairs", "method": "CubicSpline-k4", "seed": seed, "N": N, "max_steps": 4000,
+                "success": ok, "failure_reason": "none" if ok else "fell", "steps_to_goal": 800 if ok else 1000,
+                "steps_run": 800 if ok else 1000, "ms_per_iter_mean": 2.0 * N / 16, "ms_per_iter_std": 0.5,
+                "action_rate": 0.01 * (seed + 1), "jerk_rms": 100.0, "torque_rms": 5.0, "torque_peak": 20.0,
+                "foot_slip": 0.1 * seed, "push_impulse": 0.0,
+            })
+    return pd.DataFrame(rows)
+
+
+def test_only_varying_columns_are_swept_axes():
+    assert swept_axes(frame()) == ["N"]
+
+
+def test_axis_summary_per_value():
+    s = summarize_axis(frame(), "N", n_boot=200)
+    assert list(s["N"]) == [16, 64]
+    np.testing.assert_allclose(s["success_pct"], [100 / 3, 100.0])
+    # failures counted at the 4000-step cap
+    assert s["steps_capped_mean"].iloc[0] == pytest.approx((800 + 4000 + 4000) / 3)
+    np.testing.assert_allclose(s["ms_mean"], [2.0, 8.0])
+    table = format_axis_table(s, "N", "stairs")
+    assert "| 16 |" in table and "100% [" in table and "nan" not in table
+    with pytest.raises(ValueError, match="swept columns found"):
+        summarize_axis(frame(), "temperature")
+
+
+def test_smoothness_summary_means_and_cis():
+    s = smoothness_summary(frame(), n_boot=500)
+    row = s.iloc[0]
+    assert row["action_rate_mean"] == pytest.approx(np.mean([0.01, 0.02, 0.03] * 2))
+    assert row["foot_slip_ci_low"] <= row["foot_slip_mean"] <= row["foot_slip_ci_high"]
+    assert "nan" not in format_smoothness_table(s, "stairs")
+
+
+def test_axis_and_smoothness_plots_are_written(tmp_path):
+    paths = axis_plot(summarize_axis(frame(), "N", n_boot=100), "N", tmp_path)
+    paths += smoothness_plot(smoothness_summary(frame(), n_boot=100), tmp_path)
+    assert sorted(p.name for p in paths) == ["stairs_N.png", "stairs_N.svg", "stairs_smoothness.png", "stairs_smoothness.svg"]
+    assert all(p.stat().st_size > 5000 for p in paths if p.suffix == ".png")
