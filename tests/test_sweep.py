@@ -85,3 +85,41 @@ def test_a_crashing_run_records_a_failure_row_and_the_sweep_goes_on(tmp_path):
     assert bad["failure_reason"] == "error" and not bad["success"] and "no_such_keyframe" in bad["error"]
     assert good["steps_run"] == 8 and "error" not in good
     assert "Traceback" not in proc.stderr
+
+
+def _tiny_experiment(tmp_path, experiment, *params):
+    sweep = tmp_path / experiment
+    proc = mppi_run("-m", f"experiment={experiment}", *TINY, "mppi.horizon=12", f"hydra.sweep.dir={sweep}",
+                    "seed=0", *params, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    return sweep
+
+
+def test_tiny_paper_experiment_and_its_report(tmp_path):
+    from mppi_torch.analysis import write_report
+
+    sweep = _tiny_experiment(tmp_path, "paper", "task=walk_straight", "method=normal,cubic_k8")
+    rows = [r for rs in results(sweep).values() for r in rs]
+    assert sorted(r["method"] for r in rows) == ["CubicSpline-k8", "Normal"]
+    paths = write_report(sweep)
+    assert (sweep / "report" / "tables.md").read_text().count("| Normal |") == 1
+    assert paths["smoothness"]
+
+
+def test_tiny_sample_efficiency_experiment_reports_against_n(tmp_path):
+    from mppi_torch.analysis import write_report
+
+    sweep = _tiny_experiment(tmp_path, "sample_efficiency", "method=cubic_k4", "mppi.num_samples=4,8")
+    assert sorted(rs[0]["N"] for rs in results(sweep).values()) == [4, 8]
+    paths = write_report(sweep)
+    assert [p.name for p in paths["N"]] == ["stairs_N.png", "stairs_N.svg"]
+
+
+def test_tiny_robustness_experiment_reports_against_push_impulse(tmp_path):
+    from mppi_torch.analysis import write_report
+
+    sweep = _tiny_experiment(tmp_path, "robustness", "method=linear_w10", "disturbance.push_impulse=0,4", "disturbance.push_interval_steps=4",
+                             "disturbance.push_duration_steps=2")
+    assert sorted(rs[0]["push_impulse"] for rs in results(sweep).values()) == [0.0, 4.0]
+    paths = write_report(sweep)
+    assert paths["push_impulse"] and (sweep / "report" / "tables_push_impulse.md").exists()
