@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 TINY = ["max_steps=8", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1", "progress=false", "save_trace=false"]
 
 
@@ -123,3 +125,24 @@ def test_tiny_robustness_experiment_reports_against_push_impulse(tmp_path):
     assert sorted(rs[0]["push_impulse"] for rs in results(sweep).values()) == [0.0, 4.0]
     paths = write_report(sweep)
     assert paths["push_impulse"] and (sweep / "report" / "tables_push_impulse.md").exists()
+
+
+@pytest.mark.parametrize("launcher,plugin", [("joblib", "hydra_plugins.hydra_joblib_launcher"),
+                                             ("submitit_local", "hydra_plugins.hydra_submitit_launcher")])
+def test_other_launchers_run_the_same_jobs(tmp_path, launcher, plugin):
+    pytest.importorskip(plugin, reason=f"the {launcher} launcher is in the [cluster] extra")
+    sweep = tmp_path / launcher
+    extra = ["hydra.launcher.n_jobs=2"] if launcher == "joblib" else []
+    proc = mppi_run("-m", f"hydra/launcher={launcher}", *extra, "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(rs[0]["seed"] for rs in results(sweep).values()) == [0, 1]
+
+
+def test_slurm_example_config_composes():
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="the submitit launcher is in the [cluster] extra")
+    proc = subprocess.run(
+        [sys.executable, "-m", "mppi_torch.app", "experiment=paper_batched", "hydra/launcher=gpu_slurm", "--cfg", "hydra"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "SlurmLauncher" in proc.stdout and "gpus_per_node: 1" in proc.stdout
