@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import assert_one_line_cli_error
 
 from mppi_torch.analysis import (
     format_table,
@@ -327,10 +328,7 @@ def test_cli_bad_dir_one_line_error_exit_2(tmp_path: Path, make_empty: bool):
     if make_empty:
         target.mkdir()
     proc = subprocess.run([*_cli(), str(target)], capture_output=True, text=True)
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("mppi-report: error:") and "nothing_here" in lines[0]
+    assert_one_line_cli_error(proc, "mppi-report: error:", "nothing_here")
 
 
 def test_load_runs_counts_a_repeated_episode_once(tmp_path):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import assert_one_line_cli_error
 
 from mppi_torch import render
 from mppi_torch.app import compose_config, run_job
@@ -128,10 +129,7 @@ def test_cli_bad_dir_one_line_error_exit_2(tmp_path, make_empty):
     if make_empty:
         target.mkdir()
     proc = subprocess.run([*_cli(), str(target)], capture_output=True, text=True)
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("mppi-render: error:") and "nothing_here" in lines[0]
+    assert_one_line_cli_error(proc, "mppi-render: error:", "nothing_here")
 
 
 def test_cli_unknown_episode_lists_choices(run_dir):
