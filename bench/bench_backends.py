@@ -11,7 +11,8 @@ Per (backend, planning-model variant, N), with B = 1 controller and H steps:
 - warp only: eager_rollout_ms (the same rollout uncaptured, N <= --eager-max) and graph_speedup;
   kernels_per_step, the kernel launches of one eager `mjw.step` (warp's activity timing).
 Variants change only the planning model: default (the task's), feet (only the feet collide),
-pyramidal (pyramidal friction cones).
+pyramidal (pyramidal friction cones); per_step_cost evaluates the cost inside the captured step loop
+instead of once over the recorded states (warp only).
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ from mppi_torch.tasks.tracker import WaypointTracker
 
 from timing import median_seconds
 
-VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"}}
+VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
+            "per_step_cost": {}}  # the last is a backend option: the cost inside the step loop
 
 
 def raw_cpu_steps_per_s(model: mujoco.MjModel, start: np.ndarray, controls: np.ndarray, repeats: int) -> float:
@@ -94,7 +96,7 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
     else:
         from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 
-        backend = WarpRolloutBackend(model, 1, N, H)
+        backend = WarpRolloutBackend(model, 1, N, H, per_step_cost=variant == "per_step_cost")
         point["nconmax"], point["njmax"] = backend.nconmax, backend.njmax
 
     def iteration() -> None:

@@ -14,7 +14,7 @@ case "${1:-}" in
     ;;
   bench)
     (cd bench && python bench_backends.py --backends warp --samples 30,256,1024,4096,16384 --horizon 40 \
-        --variants default,feet --repeats 10) 2>&1 | tee "$OUT/bench_warp.log"
+        --variants default,feet,pyramidal,per_step_cost --repeats 10) 2>&1 | tee "$OUT/bench_warp.log"
     (cd bench && python bench_backends.py --backends cpu --samples 30,256,1024,4096,16384 --horizon 40 \
         --repeats 3) 2>&1 | tee "$OUT/bench_cpu.log"
     python bench/bench_batched_episodes.py --backend warp --task walk_straight --seeds 5 --max-steps 300 \

@@ -124,6 +124,18 @@ def test_locomotion_costs_match_cpu_backend_and_repeat(flat, warp_backend):
     torch.testing.assert_close(again, got, rtol=1e-6, atol=0)
 
 
+def test_cost_in_the_step_loop_equals_cost_over_recorded_states(flat, warp_backend):
+    qpos0, qvel0, controls = _inputs(flat, seed=4)
+    cost = _locomotion_cost(flat, controls)
+    deferred = warp_backend.rollout_costs(qpos0, qvel0, controls, cost)
+    per_step = WarpRolloutBackend(flat, B, N, H, device="cpu", per_step_cost=True)
+    try:
+        in_loop = per_step.rollout_costs(qpos0, qvel0, controls, cost)
+    finally:
+        per_step.close()
+    torch.testing.assert_close(in_loop, deferred, rtol=1e-5, atol=0)
+
+
 def test_non_finite_cost_is_inf(flat, warp_backend):
     qpos0, qvel0, controls = _inputs(flat, seed=2)
     nan_at_first = lambda qpos, qvel, ctrl, steps: torch.where(  # noqa: E731

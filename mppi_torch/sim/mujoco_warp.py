@@ -196,6 +196,10 @@ class WarpRolloutBackend:
       nconmax, njmax: per-world contact / constraint capacity (default `default_capacity`).
       check_every: host check of the overflow counters every this many calls (0: never
         automatically; `check_overflow()` still works).
+      per_step_cost: evaluate the stage cost inside the step loop (one set of torch kernels per
+        step) instead of once over the recorded (B, N, H) states after it. Same numbers; the
+        default records the states, which keeps the captured loop to mjw.step plus a few copies,
+        since at small N each extra kernel per step costs latency, not arithmetic.
     """
 
     def __init__(
@@ -210,9 +214,11 @@ class WarpRolloutBackend:
         nconmax: int | None = None,
         njmax: int | None = None,
         check_every: int = 50,
+        per_step_cost: bool = False,
     ) -> None:
         _init_warp()
         self.model = model
+        self.per_step_cost = bool(per_step_cost)
         self.wp_device = wp.get_device(device or default_device())
         self.device = torch.device(wp.device_to_torch(self.wp_device))
         self.use_graph = self.wp_device.is_cuda if use_graph is None else bool(use_graph)
@@ -269,6 +275,13 @@ class WarpRolloutBackend:
         self._qpos0_buf = torch.zeros(nworld, self.nq, **like)
         self._qvel0_buf = torch.zeros(nworld, self.nv, **like)
         self._ctrl_buf = torch.zeros(H, nworld, self.nu, **like)
+        self._ctrl_bnhm = torch.zeros(B, N, H, self.nu, **like)
+        # per-step records for the deferred cost and the overflow peaks (one copy kernel each)
+        self._qpos_hist = torch.zeros(nworld, H, self.nq, **like)
+        self._qvel_hist = torch.zeros(nworld, H, self.nv, **like)
+        self._nacon_hist = torch.zeros(H, *self._nacon.shape, device=self.device, dtype=self._nacon.dtype)
+        self._ncollision_hist = torch.zeros(H, *self._ncollision.shape, device=self.device, dtype=self._ncollision.dtype)
+        self._nefc_hist = torch.zeros(H, *self._nefc.shape, device=self.device, dtype=self._nefc.dtype)
         self._cost_acc = torch.zeros(nworld, device=self.device, dtype=torch.float64)
         self._cost_out = torch.zeros(nworld, device=self.device, dtype=torch.float64)
         # device-side overflow bookkeeping: OR of the capacity bits, peaks of the counters
@@ -299,11 +312,23 @@ class WarpRolloutBackend:
         for t in range(H):
             self._ctrl.copy_(self._ctrl_buf[t])
             mjw.step(self.m, self.d)
-            cost = stage_cost(qpos, qvel, self._ctrl_buf[t].view(B, N, 1, self.nu), slice(t, t + 1))
-            self._cost_acc.add_(cost.reshape(-1))
-            torch.maximum(self._nacon_peak, self._nacon, out=self._nacon_peak)
-            torch.maximum(self._ncollision_peak, self._ncollision, out=self._ncollision_peak)
-            torch.maximum(self._nefc_peak, self._nefc.amax().view(1), out=self._nefc_peak)
+            if self.per_step_cost:
+                cost = stage_cost(qpos, qvel, self._ctrl_buf[t].view(B, N, 1, self.nu), slice(t, t + 1))
+                self._cost_acc.add_(cost.reshape(-1))
+            else:
+                self._qpos_hist[:, t].copy_(self._qpos)
+                self._qvel_hist[:, t].copy_(self._qvel)
+            self._nacon_hist[t].copy_(self._nacon)
+            self._ncollision_hist[t].copy_(self._ncollision)
+            self._nefc_hist[t].copy_(self._nefc)
+        if not self.per_step_cost:
+            cost = stage_cost(
+                self._qpos_hist.view(B, N, H, self.nq), self._qvel_hist.view(B, N, H, self.nv), self._ctrl_bnhm, slice(None)
+            )
+            self._cost_acc.copy_(cost.sum(dim=-1).reshape(-1))
+        torch.maximum(self._nacon_peak, self._nacon_hist.amax().view(1), out=self._nacon_peak)
+        torch.maximum(self._ncollision_peak, self._ncollision_hist.amax().view(1), out=self._ncollision_peak)
+        torch.maximum(self._nefc_peak, self._nefc_hist.amax().view(1), out=self._nefc_peak)
         bad = (self._overflow & CAPACITY_OVERFLOWS) != 0
         self._overflow_seen.bitwise_or_((self._overflow & CAPACITY_OVERFLOWS).amax().view(1))
         ok = torch.isfinite(self._cost_acc) & ~bad
@@ -349,6 +374,7 @@ class WarpRolloutBackend:
         self._qpos0_buf.view(B, N, self.nq).copy_(qpos0.detach().unsqueeze(1))
         self._qvel0_buf.view(B, N, self.nv).copy_(qvel0.detach().unsqueeze(1))
         self._ctrl_buf.copy_(controls.detach().reshape(B * N, H, m).transpose(0, 1))
+        self._ctrl_bnhm.copy_(controls.detach())
         if self.use_graph:
             key = (B, N, H, id(stage_cost))
             if self._graph is None or self._graph_key != key or self._stage_cost is not stage_cost:
