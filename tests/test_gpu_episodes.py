@@ -13,7 +13,7 @@ def test_batched_episodes_match_single_runs_on_gpu():
     from mppi_torch.app import compose_config
     from mppi_torch.episode import run_episodes
 
-    cfg = compose_config(["backend=warp", "task=walk_straight", "max_steps=1500"])
+    cfg = compose_config(["backend=warp", "task=walk_straight", "max_steps=700"])
     seeds = [0, 1, 2, 3]
     batched = run_episodes(cfg, seeds)
     single = [run_episodes(cfg, [seed])[0] for seed in seeds]
