@@ -11,7 +11,7 @@ Per (backend, planning-model variant, N), with B = 1 controller and H steps:
 - warp only: eager_rollout_ms (the same rollout uncaptured, N <= --eager-max) and graph_speedup;
   kernels_per_step, the kernel launches of one eager `mjw.step` (warp's activity timing).
 Variants change only the planning model: default (the task's), feet (only the feet collide),
-pyramidal (pyramidal friction cones); per_step_cost evaluates the cost inside the captured step loop
+pyramidal (pyramidal friction cones), iter4 (solver and line-search iterations capped at 4); per_step_cost evaluates the cost inside the captured step loop
 instead of once over the recorded states (warp only).
 """
 
@@ -38,6 +38,7 @@ from mppi_torch.tasks.tracker import WaypointTracker
 from timing import median_seconds
 
 VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
+            "iter4": {"solver_iterations": 4, "ls_iterations": 4},
             "per_step_cost": {}}  # the last is a backend option: the cost inside the step loop
 
 

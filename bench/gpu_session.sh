@@ -16,7 +16,7 @@ case "${1:-}" in
     (cd bench && python bench_backends.py --backends warp --samples 30,256,1024,4096,16384 --horizon 40 \
         --variants default --repeats 10) 2>&1 | tee "$OUT/bench_warp.log"
     (cd bench && python bench_backends.py --backends warp --samples 1024 --horizon 40 \
-        --variants per_step_cost,feet,pyramidal --repeats 10 --eager-max 0) 2>&1 | tee "$OUT/bench_warp_variants.log"
+        --variants per_step_cost,feet,pyramidal,iter4 --repeats 10 --eager-max 0) 2>&1 | tee "$OUT/bench_warp_variants.log"
     (cd bench && python bench_backends.py --backends cpu --samples 30,256,1024,4096,16384 --horizon 40 \
         --repeats 3) 2>&1 | tee "$OUT/bench_cpu.log"
     python bench/bench_batched_episodes.py --backend warp --task walk_straight --seeds 5 --max-steps 300 \

@@ -58,6 +58,9 @@ class ModelConfig:
     override_solref: List[float] = field(default_factory=lambda: [0.02, 1.0])
     terrain_friction: float = 1.0
     robot_collision: str = "all"  # "feet": only the feet collide (a cheaper planning model)
+    # solver iteration caps (None: MuJoCo's defaults, 100 / 50); fewer is a cheaper planner
+    solver_iterations: Optional[int] = None
+    ls_iterations: Optional[int] = None
 
 
 @dataclass
@@ -207,6 +210,9 @@ def validate_run_config(cfg: Any) -> None:
             model.robot_collision in ("all", "feet"),
             f"task.{which}.robot_collision={model.robot_collision!r}; valid: ['all', 'feet']",
         )
+        for key in ("solver_iterations", "ls_iterations"):
+            value = getattr(model, key)
+            _check(value is None or value >= 1, f"task.{which}.{key}={value} must be >= 1 (or null for MuJoCo's default)")
         _check(model.timestep > 0, f"task.{which}.timestep={model.timestep} must be > 0")
         _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
     for i, sc in enumerate(cfg.batch_samplers):

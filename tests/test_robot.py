@@ -195,3 +195,13 @@ def test_feet_only_collision_model_keeps_dynamics_but_drops_body_contacts():
     assert full.nq == feet.nq and full.nu == feet.nu
     with pytest.raises(ValueError, match="robot_collision"):
         build_scene("flat", robot_collision="hands")
+
+
+def test_planner_solver_iteration_caps_reach_the_model():
+    from mppi_torch.config import ModelConfig
+    from mppi_torch.sim.models import build_model
+
+    m = build_model("flat", ModelConfig(solver_iterations=4, ls_iterations=3))
+    assert (m.opt.iterations, m.opt.ls_iterations) == (4, 3)
+    default = build_model("flat", ModelConfig())
+    assert (default.opt.iterations, default.opt.ls_iterations) == (100, 50)

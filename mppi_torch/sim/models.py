@@ -28,4 +28,9 @@ def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
         terrain_friction=model.terrain_friction,
         robot_collision=model.robot_collision,
     )
-    return spec.compile()
+    compiled = spec.compile()
+    if model.solver_iterations is not None:
+        compiled.opt.iterations = model.solver_iterations
+    if model.ls_iterations is not None:
+        compiled.opt.ls_iterations = model.ls_iterations
+    return compiled
