@@ -6,7 +6,8 @@ Three timings of the same B*N x H rollouts from one start state:
 - raw: `mujoco.rollout.Rollout.rollout` on preallocated numpy arrays (the floor);
 - backend_states: our CpuRolloutBackend, torch controls in, torch states out;
 - backend_costs: the same plus the task's torch cost over (B, N, H);
-and the full MPPI iteration (sampling + rollout + cost + update).
+and the full MPPI iteration (sampling + rollout + cost + update), compared with the raw rollout of
+the same kind of sampled controls (the physics cost depends on the contacts the controls make).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import argparse
 import json
 import os
 import platform
+import time
 
 import mujoco
 import numpy as np
@@ -29,7 +31,6 @@ from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
 from mppi_torch.tasks.cost import LocomotionCost
 from mppi_torch.tasks.tracker import WaypointTracker
 
-from timing import median_seconds as best_of
 
 
 def main() -> None:
@@ -52,33 +53,51 @@ def main() -> None:
     controls_np = model.key("home").ctrl + 0.1 * rng.standard_normal((N, H, m))
     controls = torch.tensor(controls_np)[None]
 
-    # raw mujoco.rollout with its own pool and preallocated arrays
-    pool = mj_rollout.Rollout(nthread=args.nthread)
+    pool = mj_rollout.Rollout(nthread=args.nthread)  # raw mujoco.rollout, preallocated arrays
     datas = [mujoco.MjData(model) for _ in range(args.nthread)]
     init = np.tile(start, (N, 1))
     state = np.empty((N, H, start.shape[0]))
-    raw_s = best_of(lambda: pool.rollout([model] * N, datas, init, controls_np, state=state, skip_checks=False), args.repeats)
-    pool.close()
-
     backend = CpuRolloutBackend(model, args.nthread)
     tracker = WaypointTracker(cfg.task, 1)
     refs = tracker.references(qpos0.numpy(), H)
     cost = LocomotionCost(cfg.task.cost, 1, H)
     cost.set_reference(*(torch.as_tensor(refs[k]) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
-    states_s = best_of(lambda: backend.rollout_states(qpos0, qvel0, controls), args.repeats)
-    costs_s = best_of(lambda: backend.rollout_costs(qpos0, qvel0, controls, cost), args.repeats)
-
-    sampler = build_sampler(cfg)
-    controller = MPPIController(sampler, MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode))
+    controller = MPPIController(build_sampler(cfg), MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode))
     controller.reset(torch.tensor(model.key("home").ctrl), 1)
     gen = torch.Generator().manual_seed(0)
 
-    def iteration() -> None:
-        batch = controller.sample(gen)
-        controller.update(batch, backend.rollout_costs(qpos0, qvel0, batch.controls, cost))
+    def timed(fn) -> float:
+        t0 = time.perf_counter()
+        fn()
+        return time.perf_counter() - t0
 
-    iter_s = best_of(iteration, args.repeats)
+    # interleaved, so drift of a shared 2-core machine hits every variant alike
+    samples: dict[str, list[float]] = {k: [] for k in ("raw", "states", "costs", "iteration", "raw_iteration", "sample_update")}
+    for repeat in range(args.repeats + 1):
+        row = {
+            "raw": timed(lambda: pool.rollout([model] * N, datas, init, controls_np, state=state)),
+            "states": timed(lambda: backend.rollout_states(qpos0, qvel0, controls)),
+            "costs": timed(lambda: backend.rollout_costs(qpos0, qvel0, controls, cost)),
+        }
+        t0 = time.perf_counter()
+        batch = controller.sample(gen)
+        t1 = time.perf_counter()
+        costs = backend.rollout_costs(qpos0, qvel0, batch.controls, cost)
+        t2 = time.perf_counter()
+        controller.update(batch, costs)
+        t3 = time.perf_counter()
+        row["iteration"], row["sample_update"] = t3 - t0, (t1 - t0) + (t3 - t2)
+        # the same sampled controls through raw mujoco.rollout: their contacts set the physics cost
+        sampled = batch.controls[0].numpy().copy()
+        row["raw_iteration"] = timed(lambda: pool.rollout([model] * N, datas, init, sampled, state=state))
+        if repeat:  # the first round warms up
+            for k, v in row.items():
+                samples[k].append(v)
+    pool.close()
     backend.close()
+    raw_s, states_s, costs_s, iter_s, raw_iter_s, sample_update_s = (
+        float(np.median(samples[k])) for k in ("raw", "states", "costs", "iteration", "raw_iteration", "sample_update")
+    )
 
     steps = N * H
     print(json.dumps({
@@ -88,7 +107,9 @@ def main() -> None:
         "raw_rollout": {"ms": raw_s * 1e3, "world_steps_per_s": steps / raw_s},
         "backend_states": {"ms": states_s * 1e3, "world_steps_per_s": steps / states_s, "overhead_vs_raw": states_s / raw_s - 1},
         "backend_costs": {"ms": costs_s * 1e3, "world_steps_per_s": steps / costs_s, "overhead_vs_raw": costs_s / raw_s - 1},
-        "mppi_iteration": {"ms": iter_s * 1e3, "overhead_vs_raw": iter_s / raw_s - 1},
+        "raw_rollout_of_iteration_controls": {"ms": raw_iter_s * 1e3, "world_steps_per_s": steps / raw_iter_s},
+        "mppi_iteration": {"ms": iter_s * 1e3, "overhead_vs_raw_same_controls": iter_s / raw_iter_s - 1,
+                           "sample_and_update_ms": sample_update_s * 1e3},
     }, indent=2))
 
 
