@@ -204,7 +204,7 @@ def validate_run_config(cfg: Any) -> None:
         _check(all(v >= 0 for v in sigma), f"task.noise_sigma.{gait}={list(sigma)}: sigma must be >= 0")
     _check(len(t.initial_nominal) in (3, 12), f"task.initial_nominal must have 3 or 12 values, got {len(t.initial_nominal)}")
     for which in ("planner_model", "plant_model"):
-        model = t[which] if hasattr(t, "__getitem__") else getattr(t, which)
+        model = getattr(t, which)
         _check(model.cone in CONES, f"task.{which}.cone={model.cone!r}; valid: {list(CONES)}")
         _check(
             model.robot_collision in ("all", "feet"),

@@ -25,7 +25,9 @@ def test_every_group_combination_composes(task, sampler, backend):
 def test_defaults_are_the_papers_settings():
     cfg = compose_config()
     assert (cfg.task.name, cfg.sampler.name, cfg.sampler.num_knots, cfg.backend.name) == ("walk_straight", "cubic", 4, "cpu")
-    assert cfg.task.planner_model.dt if hasattr(cfg.task.planner_model, "dt") else cfg.task.planner_model.timestep == 0.01
+    assert cfg.task.planner_model.timestep == cfg.task.plant_model.timestep == 0.01
+    assert cfg.task.planner_model.contact_override and not cfg.task.plant_model.contact_override
+    assert (cfg.task.planner_model.cone, cfg.task.plant_model.cone) == ("pyramidal", "elliptic")
 
 
 @pytest.mark.parametrize(
