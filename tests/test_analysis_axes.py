@@ -27,6 +27,10 @@ def frame():
 
 def test_only_varying_columns_are_swept_axes():
     assert swept_axes(frame()) == ["N"]
+    # a setting that differs between tasks only is not a sweep
+    other_task = frame().assign(task="walk_straight", plant_cone="elliptic", N=30)
+    mixed = pd.concat([frame().assign(plant_cone="pyramidal", N=30), other_task])
+    assert swept_axes(mixed) == []
 
 
 def test_axis_summary_per_value():

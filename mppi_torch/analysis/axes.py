@@ -40,8 +40,12 @@ REAL_TIME_BUDGET_MS = 10.0  # one MPPI iteration per control step at 100 Hz
 
 
 def swept_axes(df: "pd.DataFrame") -> list[str]:
-    """The AXES columns that take more than one value in df."""
-    return [a for a in AXES if a in df.columns and df[a].nunique(dropna=True) > 1]
+    """The AXES columns that take more than one value within some (task, method).
+
+    A value that differs only between tasks (each task's plant cone, say) is a setting, not a sweep.
+    """
+    keys = [k for k in ("task", "method") if k in df.columns]
+    return [a for a in AXES if a in df.columns and (df.groupby(keys)[a].nunique(dropna=True) > 1).any()]
 
 
 def summarize_axis(df: "pd.DataFrame", axis: str, **summary_kwargs) -> "pd.DataFrame":
@@ -123,7 +127,9 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
     """
     out, paths = Path(out_dir), []
     colours = _colours(axis_summary)
-    numeric = np.issubdtype(axis_summary[axis].dtype, np.number)
+    from pandas.api.types import is_numeric_dtype
+
+    numeric = is_numeric_dtype(axis_summary[axis])
     for task in ordered(axis_summary["task"], ()):
         rows = axis_summary[axis_summary["task"] == task]
         fig, ax = _new_figure(7.0, 6.0)
