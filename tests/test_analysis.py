@@ -333,22 +333,15 @@ def test_cli_bad_dir_one_line_error_exit_2(tmp_path: Path, make_empty: bool):
 
 def test_load_runs_counts_a_repeated_episode_once(tmp_path):
     """Normal has no knots: a knot-count sweep runs it twice with identical settings."""
-    import json as _json
-    import warnings as _warnings
+    import warnings
 
-    from mppi_torch.analysis import load_runs as _load
-
-    row = {"task": "walk_straight", "method": "Normal", "sampler": "normal", "num_knots": 40, "seed": 0,
-           "backend": "cpu", "N": 30, "H": 40, "lambda": 0.1, "weighting": "minmax", "nominal_mode": "trajectory",
-           "max_steps": 4000, "batch_size": 1, "success": False, "failure_reason": "timeout", "steps_to_goal": 4000,
-           "steps_run": 4000, "ms_per_iter_mean": 10.0, "ms_per_iter_std": 1.0, "action_rate": 0.1,
-           "torque_rms": 5.0, "final_x": 0.1, "final_z": 0.2}
+    normal = fail(4000, method="Normal", sampler="normal", num_knots=40)
     for knots in (4, 8):
         d = tmp_path / f"sampler=normal,sampler.num_knots={knots}"
         d.mkdir()
-        (d / "results.json").write_text(_json.dumps([row]))
-    with _warnings.catch_warnings(record=True) as caught:
-        _warnings.simplefilter("always")
-        df = _load(tmp_path)
+        (d / "results.json").write_text(json.dumps([normal]))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        df = load_runs(tmp_path)
     assert len(df) == 1
     assert any("repeated episode" in str(w.message) for w in caught)
