@@ -4,15 +4,18 @@
         [--task stairs] [--variants default,feet] [--repeats 10] [--eager-max 1024]
 
 Per (backend, planning-model variant, N), with B = 1 controller and H steps:
-- raw_steps_per_s: the floor. CPU: `mujoco.rollout` on preallocated arrays. Warp: a graph-captured
-  loop of plain `mjw.step` over the same N worlds.
+- raw_steps_per_s: the ceiling. CPU: `mujoco.rollout` on preallocated arrays. Warp: the same
+  rollouts' physics alone (reset, H x (ctrl copy, `mjw.step`)), graph-captured, same start state
+  and sampled controls, without cost or state records.
 - iteration_ms: one full MPPI iteration (sampling + rollout + cost + update), the timing fence
   included; iteration_steps_per_s = N*H / iteration time, and its ratio to the raw floor.
 - warp only: eager_rollout_ms (the same rollout uncaptured, N <= --eager-max) and graph_speedup;
-  kernels_per_step, the kernel launches of one eager `mjw.step` (warp's activity timing).
+  kernels_per_step, the kernel launches of one eager `mjw.step` (warp's activity timing), and at
+  N = --kernel-names-at the launches and GPU time per kernel name (step_kernels).
 Variants change only the planning model: default (the task's), feet (only the feet collide),
-pyramidal (pyramidal friction cones), iter4 (solver and line-search iterations capped at 4); per_step_cost evaluates the cost inside the captured step loop
-instead of once over the recorded states (warp only).
+pyramidal (pyramidal friction cones), iter8 (solver iterations capped at 8), iter4 (solver and
+line-search iterations capped at 4); per_step_cost evaluates the cost inside the captured step
+loop instead of once over the recorded states (warp only).
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from mppi_torch.tasks.tracker import WaypointTracker
 from timing import median_seconds
 
 VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
-            "iter4": {"solver_iterations": 4, "ls_iterations": 4},
+            "iter8": {"solver_iterations": 8}, "iter4": {"solver_iterations": 4, "ls_iterations": 4},
             "per_step_cost": {}}  # the last is a backend option: the cost inside the step loop
 
 
@@ -53,8 +56,9 @@ def raw_cpu_steps_per_s(model: mujoco.MjModel, start: np.ndarray, controls: np.n
     return N * H / seconds
 
 
-def kernels_per_step(backend) -> int | None:
-    """Kernel launches of one eager mjw.step on the backend's Data (None if warp cannot tell)."""
+def step_kernels(backend) -> dict | None:
+    """Kernel launches of one eager mjw.step on the backend's Data: their count and, per kernel
+    name, launches and GPU microseconds (None if warp cannot tell)."""
     import mujoco_warp as mjw
     import warp as wp
 
@@ -64,13 +68,21 @@ def kernels_per_step(backend) -> int | None:
         results = wp.timing_end()
     except Exception:  # older warp without activity timing
         return None
-    return len(results)
+    per_name: dict[str, list] = {}
+    for r in results:
+        entry = per_name.setdefault(r.name.split("(")[0], [0, 0.0])
+        entry[0] += 1
+        entry[1] += r.elapsed * 1e3  # ms -> us
+    top = sorted(per_name.items(), key=lambda kv: -kv[1][0])[:25]
+    return {"count": len(results), "gpu_us": sum(r.elapsed for r in results) * 1e3,
+            "top": {name: {"launches": n, "us": round(us, 1)} for name, (n, us) in top}}
 
 
-def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: int, eager_max: int) -> dict:
+def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: int, eager_max: int,
+                with_kernel_names: bool = False) -> dict:
     model_cfg = dataclasses.replace(cfg.task.planner_model, **VARIANTS[variant])
     model = build_model(cfg.task.scene, model_cfg)
-    device = "cuda" if backend_name == "warp" else "cpu"
+    device = "cuda" if backend_name == "warp" and torch.cuda.is_available() else "cpu"  # warp on CPU: a smoke run
     dtype = torch.float32 if backend_name == "warp" else torch.float64
     like = dict(device=device, dtype=dtype)
     sync = torch.cuda.synchronize if device == "cuda" else (lambda: None)
@@ -117,9 +129,15 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
             backend.use_graph = True
             point["eager_rollout_ms"] = eager_s * 1e3
             point["graph_speedup"] = eager_s / graph_s
-        point["kernels_per_step"] = kernels_per_step(backend)
+        kernels = step_kernels(backend)
+        point["kernels_per_step"] = None if kernels is None else kernels["count"]
+        if kernels is not None and with_kernel_names:
+            point["step_kernels"] = kernels
         backend.check_overflow()
-        point["raw_steps_per_s"] = backend.raw_step_throughput(nsteps=H, repeats=repeats)
+        # the same rollouts (reset, H x (ctrl, mjw.step)) without cost or records, graph-captured,
+        # with the sampled controls of one more iteration (contacts, hence solver work, follow them)
+        iteration()
+        point["raw_steps_per_s"] = backend.raw_rollout_throughput(repeats=repeats)
     point["iteration_vs_raw"] = point["iteration_steps_per_s"] / point["raw_steps_per_s"]
     backend.close()
     return point
@@ -135,6 +153,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=10)
     parser.add_argument("--eager-max", type=int, default=1024)
     parser.add_argument("--cpu-max", type=int, default=16384, help="largest N for the CPU backend")
+    parser.add_argument("--kernel-names-at", type=int, default=1024, help="N at which to list each step's kernels by name")
     args = parser.parse_args()
 
     cfg = compose_config([f"task={args.task}"])
@@ -144,7 +163,8 @@ def main() -> None:
             for N in (int(n) for n in args.samples.split(",")):
                 if backend_name == "cpu" and N > args.cpu_max:
                     continue
-                points.append(bench_point(cfg, backend_name, variant, N, args.horizon, args.repeats, args.eager_max))
+                points.append(bench_point(cfg, backend_name, variant, N, args.horizon, args.repeats, args.eager_max,
+                                          with_kernel_names=N == args.kernel_names_at))
                 print(json.dumps(points[-1]), flush=True)
     print(json.dumps({
         "bench": "backends", "task": args.task, "cpus": os.cpu_count(), "mujoco": mujoco.__version__,

@@ -134,32 +134,46 @@ def _print_rows(rows: list[dict], output_dir: Path) -> None:
     print(f"results written to {output_dir}")
 
 
-@hydra.main(version_base=None, config_path=str(CONF_DIR), config_name="config")
-def _hydra_main(cfg: DictConfig) -> None:
-    from hydra.core.hydra_config import HydraConfig
-    from hydra.types import RunMode
+def execute(run: RunConfig, output_dir: Path, multirun: bool) -> list[dict] | None:
+    """One job of `mppi-run`: skip it if finished (resume), else run it and print its rows.
 
+    A crash becomes a recorded failure row; in a multirun the sweep goes on, a single run exits 1.
+    Returns the rows written, or None when the job was skipped or failed.
+    """
     from .io import write_json
 
-    try:
-        run = to_run_config(cfg)
-    except ConfigError as err:
-        print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
-        sys.exit(2)
-    hydra_cfg = HydraConfig.get()
-    output_dir = Path(run.output_dir or hydra_cfg.runtime.output_dir)
     if run.resume and (output_dir / "results.json").exists():
         print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
-        return
+        return None
     try:
         rows = run_job(run, output_dir)
     except Exception as err:  # a crashed run is a recorded failure; a sweep goes on
         write_json(output_dir / "results.json", failure_rows(run, err))
         print(f"mppi-run: run failed: {type(err).__name__}: {err} (recorded in {output_dir / 'results.json'})", file=sys.stderr)
-        if hydra_cfg.mode == RunMode.MULTIRUN:
-            return
+        if multirun:
+            return None
         sys.exit(1)
     _print_rows(rows, output_dir)
+    return rows
+
+
+def run_config_or_exit(cfg: DictConfig) -> RunConfig:
+    """The validated RunConfig, or exit 2 with the configuration error (no traceback)."""
+    try:
+        return to_run_config(cfg)
+    except ConfigError as err:
+        print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
+@hydra.main(version_base=None, config_path=str(CONF_DIR), config_name="config")
+def _hydra_main(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    run = run_config_or_exit(cfg)
+    hydra_cfg = HydraConfig.get()
+    execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN)
 
 
 def main() -> None:

@@ -22,6 +22,7 @@ from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, make_sampler
 from .sim.base import Plant, RolloutBackend
+from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.disturbances import DisturbanceConfig, DisturbedPlant, perturb_plant_model
 from .sim.models import build_model
 from .tasks.cost import LocomotionCost
@@ -141,15 +142,16 @@ def run_episodes(
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]
     like = dict(device=device, dtype=dtype)
     owns = backend is None
-    if owns:
-        backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
-    groups = _controller_groups(cfg, episodes, like)
     H, m, N = cfg.mppi.horizon, len(CTRL_MIN), cfg.mppi.num_samples
-    controls = torch.empty(B, N, H, m, **like)
-    action = torch.empty(B, m, **like)
-    tracker = WaypointTracker(cfg.task, B)
-    cost = LocomotionCost(cfg.task.cost, B, H, **like)
-    plant.reset()
+    with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
+        if owns:
+            backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
+        groups = _controller_groups(cfg, episodes, like)
+        controls = torch.empty(B, N, H, m, **like)
+        action = torch.empty(B, m, **like)
+        tracker = WaypointTracker(cfg.task, B)
+        cost = LocomotionCost(cfg.task.cost, B, H, **like)
+        plant.reset()
 
     T = cfg.max_steps
     trace = {
@@ -163,53 +165,57 @@ def run_episodes(
     steps_run = np.zeros(B, dtype=np.int64)
     failure = np.array([""] * B, dtype=object)
     active = np.ones(B, dtype=bool)
-    sync = torch.cuda.synchronize if device.type == "cuda" else (lambda: None)
+    # the timing fence waits for this thread's stream only, so episode threads on other streams overlap
+    sync = torch.cuda.current_stream(device).synchronize if device.type == "cuda" else (lambda: None)
 
     try:
         for step in range(T):
-            qpos, qvel = plant.state()
-            refs = tracker.references(qpos.cpu().numpy(), H)
-            active_t = torch.from_numpy(active).to(device)
-            sync()
-            start = time.perf_counter()
-            cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
-            sigma = torch.as_tensor(refs["sigma"], **like)
-            batches = []
-            for group in groups:
-                batches.append(group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale))
-                controls[group.rows] = batches[-1].controls
-            costs = backend.rollout_costs(qpos.to(**like), qvel.to(**like), controls, cost)
-            for group, batch in zip(groups, batches):
-                action[group.rows] = group.controller.update(batch, costs[group.rows], active_t[group.rows])
-            sync()
-            elapsed_ms = (time.perf_counter() - start) * 1e3
-            tracker.advance_phase(active)
-            plant.step(action, active_t)
+            # the first step captures the graphs (exclusive); later ones only replay them
+            with CUDA_SECTIONS.exclusive() if step == 0 else CUDA_SECTIONS.shared():
+                qpos, qvel = plant.state()
+                refs = tracker.references(qpos.cpu().numpy(), H)
+                active_t = torch.from_numpy(active).to(device)
+                sync()
+                start = time.perf_counter()
+                cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
+                sigma = torch.as_tensor(refs["sigma"], **like)
+                batches = []
+                for group in groups:
+                    batches.append(group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale))
+                    controls[group.rows] = batches[-1].controls
+                costs = backend.rollout_costs(qpos.to(**like), qvel.to(**like), controls, cost)
+                for group, batch in zip(groups, batches):
+                    action[group.rows] = group.controller.update(batch, costs[group.rows], active_t[group.rows])
+                sync()
+                elapsed_ms = (time.perf_counter() - start) * 1e3
+                tracker.advance_phase(active)
+                plant.step(action, active_t)
 
-            qpos, qvel = plant.state()
-            qpos_np = qpos.cpu().numpy()
-            rows = np.nonzero(active)[0]
-            trace["qpos"][rows, step] = qpos_np[rows]
-            trace["qvel"][rows, step] = qvel.cpu().numpy()[rows]
-            trace["ctrl"][rows, step] = action.detach().cpu().numpy()[rows]
-            trace["actuator_force"][rows, step] = plant.actuator_force().cpu().numpy()[rows]
-            trace["goal_index"][rows, step] = tracker.goal_index[rows]
-            trace["iter_ms"][rows, step] = elapsed_ms
-            steps_run[rows] = step + 1
+                qpos, qvel = plant.state()
+                qpos_np = qpos.cpu().numpy()
+                rows = np.nonzero(active)[0]
+                trace["qpos"][rows, step] = qpos_np[rows]
+                trace["qvel"][rows, step] = qvel.cpu().numpy()[rows]
+                trace["ctrl"][rows, step] = action.detach().cpu().numpy()[rows]
+                trace["actuator_force"][rows, step] = plant.actuator_force().cpu().numpy()[rows]
+                trace["goal_index"][rows, step] = tracker.goal_index[rows]
+                trace["iter_ms"][rows, step] = elapsed_ms
+                steps_run[rows] = step + 1
 
-            diverged = plant.diverged().cpu().numpy() | ~np.all(np.isfinite(qpos_np), axis=1)
-            tracker.after_step(qpos_np, step, active)
-            failure[active & diverged] = "diverged"
-            failure[active & ~diverged & tracker.fallen] = "fell"
-            active &= ~(tracker.success | tracker.fallen | diverged)
-            if progress is not None:
-                progress(step, active)
-            if not active.any():
-                break
+                diverged = plant.diverged().cpu().numpy() | ~np.all(np.isfinite(qpos_np), axis=1)
+                tracker.after_step(qpos_np, step, active)
+                failure[active & diverged] = "diverged"
+                failure[active & ~diverged & tracker.fallen] = "fell"
+                active &= ~(tracker.success | tracker.fallen | diverged)
+                if progress is not None:
+                    progress(step, active)
+                if not active.any():
+                    break
     finally:
         if owns:
-            backend.close()
-            plant.close()
+            with CUDA_SECTIONS.exclusive():
+                backend.close()
+                plant.close()
 
     failure[~tracker.success & (failure == "")] = "timeout"
     plant_model = build_plant_model(cfg)  # CPU copy for the contact replay

@@ -9,6 +9,20 @@ pytestmark = [
 ]
 
 
+def _single_runs_on_own_streams(cfg, seeds):
+    """One single-episode run per seed, all at once: a thread and a CUDA stream each (the streams launcher's way)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from mppi_torch.episode import run_episodes
+
+    def one(seed):
+        with torch.cuda.stream(torch.cuda.Stream()):
+            return run_episodes(cfg, [seed])[0]
+
+    with ThreadPoolExecutor(max_workers=len(seeds)) as pool:
+        return list(pool.map(one, seeds))
+
+
 def test_batched_episodes_match_single_runs_on_gpu():
     from mppi_torch.app import compose_config
     from mppi_torch.episode import run_episodes
@@ -16,7 +30,7 @@ def test_batched_episodes_match_single_runs_on_gpu():
     cfg = compose_config(["backend=warp", "task=walk_straight", "max_steps=700"])
     seeds = [0, 1, 2, 3]
     batched = run_episodes(cfg, seeds)
-    single = [run_episodes(cfg, [seed])[0] for seed in seeds]
+    single = _single_runs_on_own_streams(cfg, seeds)
     assert [r.metrics.success for r in batched] == [r.metrics.success for r in single]
     # float32 GPU reductions may pick other kernels for other batch sizes, so the steps may drift
     # by a few; the outcome is what must agree

@@ -115,6 +115,14 @@ def test_tiny_sample_efficiency_experiment_reports_against_n(tmp_path):
     assert sorted(rs[0]["N"] for rs in results(sweep).values()) == [4, 8]
     paths = write_report(sweep)
     assert [p.name for p in paths["N"]] == ["stairs_N.png", "stairs_N.svg"]
+    # a bench file's one-controller times go on the same figure; a wrong file is named in the error
+    bench = tmp_path / "bench.json"
+    bench.write_text('{"backend": "warp"}\n' + json.dumps({"bench": "backends", "points": [
+        {"backend": "warp", "variant": "default", "N": n, "iteration_ms": ms} for n, ms in ((4, 40.0), (8, 41.0))]}, indent=1))
+    assert write_report(sweep, tmp_path / "r2", timing=bench)["N"][0].stat().st_size > 0
+    with pytest.raises(ValueError, match="no warp/default points"):
+        bench.write_text(json.dumps({"bench": "backends", "points": []}, indent=1))
+        write_report(sweep, tmp_path / "r3", timing=bench)
 
 
 def test_tiny_robustness_experiment_reports_against_push_impulse(tmp_path):
@@ -146,3 +154,34 @@ def test_slurm_example_config_composes():
     )
     assert proc.returncode == 0, proc.stderr
     assert "SlurmLauncher" in proc.stdout and "gpus_per_node: 1" in proc.stdout
+
+
+def _metrics_without_timing(rows: list[dict]) -> list[dict]:
+    return [{k: v for k, v in r.items() if not k.startswith("ms_per_iter")} for r in rows]
+
+
+def test_streams_launcher_runs_jobs_side_by_side_with_the_basic_launchers_results(tmp_path):
+    args = ["seed=0,1,2", "sampler=normal", *TINY]
+    basic = tmp_path / "basic"
+    proc = mppi_run("-m", *args, f"hydra.sweep.dir={basic}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    streams = tmp_path / "streams"
+    proc = mppi_run("-m", "hydra/launcher=streams", "hydra.launcher.n_streams=2", *args, f"hydra.sweep.dir={streams}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "Launching 3 jobs on 2 streams" in proc.stderr + proc.stdout
+    expected, got = results(basic), results(streams)
+    assert sorted(got) == sorted(expected)
+    for name in expected:
+        assert _metrics_without_timing(got[name]) == _metrics_without_timing(expected[name])
+    # a rerun of the finished sweep skips every job
+    proc = mppi_run("-m", "hydra/launcher=streams", *args, f"hydra.sweep.dir={streams}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.count("skipping it") == 3
+
+
+def test_streams_launcher_rejects_a_bad_job_before_running_any(tmp_path):
+    sweep = tmp_path / "bad"
+    proc = mppi_run("-m", "hydra/launcher=streams", "mppi.num_samples=4,0", *[a for a in TINY if not a.startswith("mppi.num_samples")], f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "num_samples" in proc.stderr and "Traceback" not in proc.stderr
+    assert not list(sweep.glob("*/results.json"))

@@ -118,12 +118,40 @@ def format_smoothness_table(smooth: "pd.DataFrame", task: str) -> str:
     return "\n".join(lines)
 
 
+def load_bench_timing(path: str | os.PathLike, backend: str = "warp", variant: str = "default") -> "pd.DataFrame":
+    """Clean timings from a `bench/bench_backends.py` JSON: columns N, iteration_ms (one controller).
+
+    Runs sharing a GPU (batched, or side by side on streams) time their iterations under
+    contention; the bench times one controller alone, which is what a real-time budget is about.
+    """
+    import json
+
+    import pandas as pd
+
+    file = Path(path)
+    if not file.is_file():
+        raise FileNotFoundError(f"bench timing file {str(file)!r} does not exist (write it with bench/bench_backends.py)")
+    text = file.read_text()
+    start = text.find('{\n "bench"')  # the summary object follows the per-point lines
+    try:
+        doc = json.loads(text[start:] if start >= 0 else text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{str(file)!r} is not a bench_backends JSON: {err}") from None
+    points = [p for p in doc.get("points", []) if p.get("backend") == backend and p.get("variant") == variant]
+    if not points:
+        raise ValueError(f"{str(file)!r} has no {backend}/{variant} points; it has "
+                         f"{sorted({(p.get('backend'), p.get('variant')) for p in doc.get('points', [])})}")
+    return pd.DataFrame({"N": [p["N"] for p in points], "iteration_ms": [p["iteration_ms"] for p in points]}).sort_values("N")
+
+
 def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLike, *,
-              formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+              formats: Sequence[str] = ("png", "svg"), timing: "pd.DataFrame | None" = None) -> list[Path]:
     """Per task: success rate (with Wilson CIs) and steps to goal against the swept value.
 
-    For axis N the second panel also carries ms per iteration (right axis, dashed) and the
-    100 Hz real-time budget, so one figure shows the cheapest method that succeeds in real time.
+    For axis N the second panel also carries ms per iteration (right axis, dashed: as the runs
+    measured it) and the 100 Hz real-time budget, so one figure shows the cheapest method that
+    succeeds in real time. timing (N, iteration_ms; see load_bench_timing) adds the bench's clean
+    one-controller time as a black line.
     """
     out, paths = Path(out_dir), []
     colours = _colours(axis_summary)
@@ -146,6 +174,8 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
             for method in ordered(rows["method"], METHOD_ORDER):
                 r = rows[rows["method"] == method].sort_values(axis)
                 right.plot(r[axis], r.ms_mean, linestyle="--", marker="x", color=colours[method], alpha=0.7)
+            if timing is not None:
+                right.plot(timing["N"], timing["iteration_ms"], color="black", marker="s", label="bench: one controller alone")
             right.axhline(REAL_TIME_BUDGET_MS, color="red", linestyle=":", label="100 Hz budget (10 ms)")
             right.set_ylabel("ms per MPPI iteration (dashed)")
             right.legend(loc="upper right", fontsize=7)

@@ -24,13 +24,14 @@ from .tables import format_tables, load_runs, summarize, sweep_settings, write_c
 
 def write_report(
     sweep_dir: str | os.PathLike, out_dir: str | os.PathLike | None = None, *,
-    cap: int | None = None, n_boot: int = 2000, seed: int = 0,
+    cap: int | None = None, n_boot: int = 2000, seed: int = 0, timing: str | os.PathLike | None = None,
 ) -> dict[str, Path | list[Path]]:
     """Build the report of ``sweep_dir``; returns the paths written, keyed by kind.
 
     Keys: ``episodes``, ``summary``, ``tables`` (single paths) and ``radar``, ``tradeoff``,
     ``steps``, ``success`` (lists of figure paths). Raises FileNotFoundError / ValueError like
-    :func:`load_runs`.
+    :func:`load_runs`. timing: a bench_backends JSON whose clean one-controller times the
+    sample-efficiency figure shows next to the runs' own.
     """
     from ..io import write_text
 
@@ -45,15 +46,15 @@ def write_report(
         "tables": write_text(out / "tables.md", format_tables(summary, settings=sweep_settings(df), source=str(sweep))),
     }
     paths.update(write_plots(summary, out))
-    paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed))
+    paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     return paths
 
 
-def _write_axes(df, out: Path, *, n_boot: int, seed: int) -> dict[str, Path | list[Path]]:
+def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[str, Path | list[Path]]:
     """Tables and plots of every swept axis found in the results, and of smoothness."""
     from ..io import write_text
-    from .axes import (axis_plot, format_axis_table, format_smoothness_table, smoothness_plot, smoothness_summary,
-                       summarize_axis, swept_axes)
+    from .axes import (axis_plot, format_axis_table, format_smoothness_table, load_bench_timing, smoothness_plot,
+                       smoothness_summary, summarize_axis, swept_axes)
     from .tables import TASK_ORDER, ordered
 
     paths: dict[str, Path | list[Path]] = {}
@@ -67,7 +68,8 @@ def _write_axes(df, out: Path, *, n_boot: int, seed: int) -> dict[str, Path | li
         text = "\n\n".join(f"## {task}\n\n{format_axis_table(summary, axis, task)}" for task in ordered(summary["task"], TASK_ORDER))
         paths[f"{axis}_summary"] = write_csv(summary, out / f"summary_{axis}.csv")
         paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", f"# Against {axis}\n\n" + text + "\n")
-        paths[axis] = axis_plot(summary, axis, out)
+        bench = load_bench_timing(timing) if (timing is not None and axis == "N") else None
+        paths[axis] = axis_plot(summary, axis, out, timing=bench)
     return paths
 
 
@@ -78,6 +80,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--cap", type=int, default=None, help="step cap for failures (default: each row's max_steps)")
     p.add_argument("--n-boot", type=int, default=2000, help="bootstrap resamples for the CIs (default 2000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
+    p.add_argument("--timing", default=None, help="bench/bench_backends.py JSON: its one-controller times go on the N figure")
     return p
 
 
@@ -85,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns (and exits with) 0, or 2 on a missing or empty sweep dir."""
     args = _parser().parse_args(argv)
     try:
-        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed)
+        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing)
     except (FileNotFoundError, ValueError) as err:
         # A user error, not a bug: one line, no traceback.
         print(f"mppi-report: error: {err}", file=sys.stderr)

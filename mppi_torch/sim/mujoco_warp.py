@@ -431,34 +431,40 @@ class WarpRolloutBackend:
         for t in (self._overflow_seen, self._nacon_peak, self._ncollision_peak, self._nefc_peak):
             t.zero_()
 
-    def raw_step_throughput(self, nsteps: int = 100, repeats: int = 5) -> float:
-        """World-steps per second of a plain `mjw.step` loop (graph-captured on CUDA), from the
-        current Data state. For benchmarks; syncs."""
+    def raw_rollout_throughput(self, repeats: int = 5) -> float:
+        """World-steps per second of the last rollout's physics alone -- reset, then H x (ctrl copy,
+        `mjw.step`), graph-captured on CUDA -- from the same start states and controls, without the
+        cost or the state records. The ceiling the full iteration is measured against; syncs."""
         import time
 
-        nworld = self.B * self.N
-        with wp.ScopedDevice(self.wp_device):
-            mjw.step(self.m, self.d)  # load kernels
-            wp.synchronize_device(self.wp_device)
-            if self.wp_device.is_cuda:
-                with wp.ScopedCapture(device=self.wp_device) as cap:
-                    for _ in range(nsteps):
-                        mjw.step(self.m, self.d)
-                run = lambda: wp.capture_launch(cap.graph)  # noqa: E731
-            else:
+        def physics() -> None:
+            self._reset_worlds()
+            for t in range(self.H):
+                self._ctrl.copy_(self._ctrl_buf[t])
+                mjw.step(self.m, self.d)
 
-                def run() -> None:
-                    for _ in range(nsteps):
-                        mjw.step(self.m, self.d)
+        if self.wp_device.is_cuda:
+            stream = torch.cuda.Stream(device=self.device)
+            stream.wait_stream(torch.cuda.current_stream(self.device))
+            with torch.cuda.stream(stream), wp.ScopedStream(self._wp_stream(stream)):
+                physics()  # warm-up outside the capture
+                with wp.ScopedCapture(device=self.wp_device, stream=self._wp_stream(stream)) as cap:
+                    physics()
+            torch.cuda.current_stream(self.device).wait_stream(stream)
+            run = lambda: wp.capture_launch(cap.graph, stream=self._wp_stream(torch.cuda.current_stream(self.device)))  # noqa: E731
+        else:
 
+            def run() -> None:
+                with wp.ScopedDevice(self.wp_device):
+                    physics()
+
+        run()
+        wp.synchronize_device(self.wp_device)
+        t0 = time.perf_counter()
+        for _ in range(repeats):
             run()
-            wp.synchronize_device(self.wp_device)
-            t0 = time.perf_counter()
-            for _ in range(repeats):
-                run()
-            wp.synchronize_device(self.wp_device)
-            dt = time.perf_counter() - t0
-        return nworld * nsteps * repeats / dt
+        wp.synchronize_device(self.wp_device)
+        return self.B * self.N * self.H * repeats / (time.perf_counter() - t0)
 
     def synchronize(self) -> None:
         wp.synchronize_device(self.wp_device)
