@@ -10,8 +10,6 @@ defaults:
 sweep_name: paper_batched
 num_episodes: 5
 hydra:
-  launcher:
-    n_streams: 3
   sweeper:
     params:
       task: walk_straight,stairs,big_box

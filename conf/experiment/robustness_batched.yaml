@@ -14,8 +14,6 @@ disturbance:
   push_interval_steps: 200
   push_duration_steps: 10
 hydra:
-  launcher:
-    n_streams: 5
   sweeper:
     params:
       task: walk_straight

@@ -13,8 +13,6 @@ sweep_name: sample_efficiency_batched
 num_episodes: 2
 max_steps: 2500
 hydra:
-  launcher:
-    n_streams: 5
   sweeper:
     params:
       mppi.num_samples: 16,32,64,128,256

@@ -35,7 +35,7 @@ log = logging.getLogger(__name__)
 @dataclass
 class StreamsLauncherConf:
     _target_: str = "hydra_plugins.mppi_torch_streams.streams_launcher.StreamsLauncher"
-    n_streams: int = 3  # jobs running at once (threads, one CUDA stream each)
+    n_streams: int = 8  # jobs running at once (threads, one CUDA stream each)
 
 
 ConfigStore.instance().store(group="hydra/launcher", name="streams", node=StreamsLauncherConf, provider="mppi_torch")
@@ -52,7 +52,7 @@ class _Job:
 
 
 class StreamsLauncher(Launcher):
-    def __init__(self, n_streams: int = 3) -> None:
+    def __init__(self, n_streams: int = 8) -> None:
         if int(n_streams) < 1:
             raise ValueError(f"hydra.launcher.n_streams must be >= 1, got {n_streams}")
         self.n_streams = int(n_streams)
