@@ -185,3 +185,14 @@ def test_streams_launcher_rejects_a_bad_job_before_running_any(tmp_path):
     assert proc.returncode == 2
     assert "num_samples" in proc.stderr and "Traceback" not in proc.stderr
     assert not list(sweep.glob("*/results.json"))
+
+
+def test_atomic_writes_leave_no_temp_file_and_respect_the_umask(tmp_path):
+    from mppi_torch.io import write_json
+
+    path = write_json(tmp_path / "r.json", {"a": 1})
+    assert json.loads(path.read_text()) == {"a": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["r.json"]
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
