@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick
 # Expects the wheels installed into /tmp/site (../shared/device/stage-wheels). Each stage fits one
-# device call (< 10 min); a sweep stage killed by the limit resumes when run again.
+# device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
+# first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
+#   together: the paper grid and the sample-efficiency sweep side by side in one process
+#   quick:    the shortest useful call: iteration vs raw at N = 1024, 16384; batched vs sequential
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
 OUT=${OUT:-/tmp/out}
@@ -38,5 +41,18 @@ case "${1:-}" in
   paper) sweep paper_batched paper_batched ;;
   sample_efficiency) sweep sample_efficiency_batched sample_efficiency_batched ;;
   robustness) sweep robustness_batched robustness_batched ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness" >&2; exit 2 ;;
+  together)
+    start=$(date +%s)
+    timeout "${SWEEP_TIMEOUT:-560}" python bench/run_experiments_together.py paper_batched sample_efficiency_batched \
+      -- save_trace=false progress=false > "$OUT/together.log" 2>&1
+    echo "wall_s $(( $(date +%s) - start ))" | tee -a "$OUT/together.log"
+    tar czf "$OUT/sweeps.tgz" runs/sweeps
+    ;;
+  quick)
+    (cd bench && timeout "${BENCH_TIMEOUT:-300}" python bench_backends.py --backends warp --samples 1024,16384 --horizon 40 \
+       --variants default --repeats 3) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
+    timeout "${BATCHED_TIMEOUT:-200}" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
+       > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
+    ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick" >&2; exit 2 ;;
 esac
