@@ -1,8 +1,8 @@
 """`hydra/launcher=streams`: the jobs of a multirun as threads of one process, each on its own CUDA stream.
 
 At the paper's N = 30 a MuJoCo Warp rollout is bound by kernel latency, not by the GPU's width, so
-several jobs' graph replays overlap when they come from one process on separate streams (separate
-processes are time-sliced instead). Setup and graph capture are serialised through
+several jobs' graph replays can overlap when they come from one process on separate streams
+(separate processes are time-sliced instead; the gain on an H100 is not measured yet). Setup and graph capture are serialised through
 `mppi_torch.sim.cuda_sections.CUDA_SECTIONS`; the steady control steps run side by side.
 
     mppi-run -m experiment=paper_batched hydra/launcher=streams hydra.launcher.n_streams=3
