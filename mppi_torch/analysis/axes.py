@@ -163,11 +163,16 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
         fig, ax = _new_figure(7.0, 6.0)
         ax.remove()
         top, bottom = fig.subplots(2, 1, sharex=True)
-        for method in ordered(rows["method"], METHOD_ORDER):
+        methods = ordered(rows["method"], METHOD_ORDER)
+        for i, method in enumerate(methods):
             r = rows[rows["method"] == method].sort_values(axis)
-            x = r[axis].to_numpy() if numeric else np.arange(len(r))
+            x = r[axis].to_numpy(dtype=float) if numeric else np.arange(len(r), dtype=float)
+            # methods side by side around each value, so equal success rates stay visible
+            dodge = i - (len(methods) - 1) / 2
+            span = (np.ptp(x) if len(x) > 1 else 1.0) or 1.0
+            x_top = x * 2 ** (0.03 * dodge) if axis == "N" else x + 0.012 * span * dodge
             err = np.vstack([(r.success_pct - r.success_ci_low).clip(lower=0), (r.success_ci_high - r.success_pct).clip(lower=0)])
-            top.errorbar(x, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=method)
+            top.errorbar(x_top, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=method)
             bottom.plot(x, r.steps_capped_mean, marker="o", color=colours[method], label=method)
         if axis == "N":
             right = bottom.twinx()
