@@ -124,9 +124,9 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
         graph_s = median_seconds(lambda: backend.rollout_costs(qpos0, qvel0, controls, cost), repeats, sync)
         point["rollout_ms"] = graph_s * 1e3
         if N <= eager_max:
-            backend.use_graph = False
+            graph, backend.use_graph = backend.use_graph, False
             eager_s = median_seconds(lambda: backend.rollout_costs(qpos0, qvel0, controls, cost), max(1, repeats // 5), sync)
-            backend.use_graph = True
+            backend.use_graph = graph
             point["eager_rollout_ms"] = eager_s * 1e3
             point["graph_speedup"] = eager_s / graph_s
         kernels = step_kernels(backend)

@@ -17,11 +17,11 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import torch
 from omegaconf import OmegaConf
 
-from mppi_torch.app import CONF_DIR, execute
+from mppi_torch.app import CONF_DIR, compose_config, execute
 from mppi_torch.config import register_schemas
+from mppi_torch.sim.cuda_sections import own_stream
 
 
 def jobs_of(experiment: str, extra: list[str]) -> list[tuple[list[str], Path]]:
@@ -47,9 +47,7 @@ def main() -> None:
     experiments, extra = (args[: args.index("--")], args[args.index("--") + 1 :]) if "--" in args else (args, [])
     if not experiments:
         raise SystemExit(__doc__)
-    register_schemas()
-    from mppi_torch.app import compose_config
-
+    register_schemas()  # the composed config's defaults name the typed schema
     jobs = [job for name in experiments for job in jobs_of(name, extra)]
     runs = [(compose_config(overrides), out) for overrides, out in jobs]  # all validated before any starts
     print(f"{len(runs)} jobs on {len(runs)} streams", flush=True)
@@ -57,10 +55,7 @@ def main() -> None:
     def one(job) -> None:
         run, out = job
         out.mkdir(parents=True, exist_ok=True)
-        if torch.cuda.is_available() and str(run.backend.device).startswith("cuda"):
-            with torch.cuda.stream(torch.cuda.Stream()):
-                execute(run, out, multirun=True)
-        else:
+        with own_stream(run.backend.device):
             execute(run, out, multirun=True)
 
     start = time.perf_counter()

@@ -14,9 +14,10 @@ def _single_runs_on_own_streams(cfg, seeds):
     from concurrent.futures import ThreadPoolExecutor
 
     from mppi_torch.episode import run_episodes
+    from mppi_torch.sim.cuda_sections import own_stream
 
     def one(seed):
-        with torch.cuda.stream(torch.cuda.Stream()):
+        with own_stream(cfg.backend.device):
             return run_episodes(cfg, [seed])[0]
 
     with ThreadPoolExecutor(max_workers=len(seeds)) as pool:

@@ -81,9 +81,8 @@ class StreamsLauncher(Launcher):
         return _Job(idx, list(overrides), sweep_config, task_cfg, output_dir, run_config_or_exit(task_cfg))
 
     def _run(self, job: _Job) -> JobReturn:
-        import torch
-
         from mppi_torch.app import execute
+        from mppi_torch.sim.cuda_sections import own_stream
 
         ret = JobReturn(overrides=job.overrides, cfg=job.task_cfg, hydra_cfg=job.config, working_dir=os.getcwd())
         ret.task_name = "mppi-run"
@@ -93,10 +92,7 @@ class StreamsLauncher(Launcher):
             _save_config(job.task_cfg, "config.yaml", hydra_dir)
             _save_config(job.config.hydra.overrides.task, "overrides.yaml", hydra_dir)
         try:
-            if torch.cuda.is_available() and str(job.run.backend.device).startswith("cuda"):
-                with torch.cuda.stream(torch.cuda.Stream(device=job.run.backend.device)):
-                    ret.return_value = execute(job.run, job.output_dir, multirun=True)
-            else:
+            with own_stream(job.run.backend.device):
                 ret.return_value = execute(job.run, job.output_dir, multirun=True)
             ret.status = JobStatus.COMPLETED
         except Exception as err:  # execute records run failures itself; this is a bug in the launch

@@ -71,3 +71,15 @@ class SharedExclusiveLock:
 
 # one per process: every episode thread on the GPU goes through it
 CUDA_SECTIONS = SharedExclusiveLock()
+
+
+def own_stream(device: str):
+    """A context that puts this thread's torch work on a new CUDA stream of `device` (a no-op
+    off CUDA), so episode threads overlap instead of queueing on one stream."""
+    import contextlib
+
+    import torch
+
+    if str(device).startswith("cuda") and torch.cuda.is_available():
+        return torch.cuda.stream(torch.cuda.Stream(device=device))
+    return contextlib.nullcontext()

@@ -303,6 +303,11 @@ class WarpRolloutBackend:
         self._overflow.zero_()
         self._cost_acc.zero_()
 
+    def _step(self, t: int) -> None:
+        """Control step t of every world: its ctrl row into the Data, one `mjw.step`."""
+        self._ctrl.copy_(self._ctrl_buf[t])
+        mjw.step(self.m, self.d)
+
     def _loop(self, stage_cost: StageCost) -> None:
         """Reset + H steps + costs; reads/writes only static buffers (graph-capturable)."""
         B, N, H = self.B, self.N, self.H
@@ -310,8 +315,7 @@ class WarpRolloutBackend:
         qpos = self._qpos.view(B, N, 1, self.nq)
         qvel = self._qvel.view(B, N, 1, self.nv)
         for t in range(H):
-            self._ctrl.copy_(self._ctrl_buf[t])
-            mjw.step(self.m, self.d)
+            self._step(t)
             if self.per_step_cost:
                 cost = stage_cost(qpos, qvel, self._ctrl_buf[t].view(B, N, 1, self.nu), slice(t, t + 1))
                 self._cost_acc.add_(cost.reshape(-1))
@@ -440,8 +444,7 @@ class WarpRolloutBackend:
         def physics() -> None:
             self._reset_worlds()
             for t in range(self.H):
-                self._ctrl.copy_(self._ctrl_buf[t])
-                mjw.step(self.m, self.d)
+                self._step(t)
 
         if self.wp_device.is_cuda:
             stream = torch.cuda.Stream(device=self.device)
