@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|final
 # Expects the wheels installed into /tmp/site (../shared/device/stage-wheels). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
@@ -10,6 +10,11 @@ set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
 OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
+# A fresh machine after a lost one may be handed the last one's compiled kernels (carry .warpcache/):
+# restoring them skips minutes of compiling. save_cache packs them for the way back (<= 16 MiB).
+[ -f .warpcache/warp_cache.tgz ] && mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
+save_cache() { tar czf "$OUT/warp_cache.tgz" -C ~/.cache warp 2>/dev/null
+  [ "$(stat -c %s "$OUT/warp_cache.tgz" 2>/dev/null || echo 0)" -le 16000000 ] || rm -f "$OUT/warp_cache.tgz"; }
 
 sweep() {  # sweep NAME EXPERIMENT [overrides...]: run it, time it, pack its directory for the way back
   local name=$1 experiment=$2; shift 2
@@ -53,6 +58,12 @@ case "${1:-}" in
        --variants default --repeats 3) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
     timeout "${BATCHED_TIMEOUT:-200}" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
+    save_cache
     ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick" >&2; exit 2 ;;
+  final)  # the robustness sweep, with the GPU tests beside it in a second process (no timing asserted)
+    TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
+    sweep robustness_batched robustness_batched
+    wait
+    ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|final" >&2; exit 2 ;;
 esac
