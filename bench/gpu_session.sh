@@ -5,7 +5,8 @@
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
-#   quick:    the shortest useful call: iteration vs raw at N = 1024, 16384; batched vs sequential
+#   quick:    the shortest useful call: iteration vs raw at N = 30..16384; batched vs sequential
+#   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
 OUT=${OUT:-/tmp/out}
