@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|final
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|final
 # Expects the wheels installed into /tmp/site (../shared/device/stage-wheels). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
+#             (EXPERIMENTS="paper_batched sample_efficiency_batched robustness_batched" for all three)
 #   quick:    the shortest useful call: iteration vs raw at N = 30..16384; batched vs sequential
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
@@ -49,7 +50,7 @@ case "${1:-}" in
   robustness) sweep robustness_batched robustness_batched ;;
   together)
     start=$(date +%s)
-    timeout "${SWEEP_TIMEOUT:-560}" python bench/run_experiments_together.py paper_batched sample_efficiency_batched \
+    timeout "${SWEEP_TIMEOUT:-560}" python bench/run_experiments_together.py ${EXPERIMENTS:-paper_batched sample_efficiency_batched} \
       -- save_trace=false progress=false > "$OUT/together.log" 2>&1
     echo "wall_s $(( $(date +%s) - start ))" | tee -a "$OUT/together.log"
     tar czf "$OUT/sweeps.tgz" runs/sweeps
@@ -61,10 +62,16 @@ case "${1:-}" in
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
     save_cache
     ;;
+  first)  # quick, then the GPU tests in what is left of one 600 s call; packs the kernel cache after both
+    bash "$0" quick
+    left=$(( ${CALL_BUDGET:-570} - SECONDS ))
+    [ "$left" -gt 30 ] && TESTS_TIMEOUT=$left bash "$0" tests
+    save_cache
+    ;;
   final)  # the robustness sweep, with the GPU tests beside it in a second process (no timing asserted)
     TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
     sweep robustness_batched robustness_batched
     wait
     ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|final" >&2; exit 2 ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|final" >&2; exit 2 ;;
 esac
