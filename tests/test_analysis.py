@@ -345,3 +345,28 @@ def test_load_runs_counts_a_repeated_episode_once(tmp_path):
         df = load_runs(tmp_path)
     assert len(df) == 1
     assert any("repeated episode" in str(w.message) for w in caught)
+
+
+def test_paper_comparison_puts_paper_rows_beside_ours():
+    from mppi_torch.analysis.paper_reference import format_paper_comparison, paper_tables
+
+    paper = paper_tables()
+    assert len(paper) == 15 and set(paper["task"]) == {"walk_straight", "stairs", "big_box"}
+    md = format_paper_comparison(summarize(_hand_df(), n_boot=50, ddof=0))
+    stairs = md.split("## Table II")[1]
+    # stairs CubicSpline-k4: paper 100 % and 1010.6 ± 232.8; ours 3 of 5 with failures at the cap
+    # (400, 500, 600, 4000, 4000: mean 1900, population std 1715.8).
+    k4 = next(line for line in stairs.splitlines() if line.startswith("| CubicSpline-k4"))
+    assert "| 100 |" in k4 and "| 60 [23, 88] (n=5) |" in k4 and "1010.6 ± 232.8" in k4
+    assert f"1900.0 ± {statistics.pstdev([400, 500, 600, 4000, 4000]):.1f}" in k4
+    # walking compares recorded steps; methods the paper lacks (Zeta-x9) are left out.
+    walk = md.split("## Table I:")[1].split("## Table II")[0]
+    assert "LinearInterp-w10 | 100 | 100" in walk and "Zeta-x9" not in md and "Table III" not in md
+
+
+def test_paper_comparison_without_shared_cells_names_both_sides():
+    from mppi_torch.analysis.paper_reference import format_paper_comparison
+
+    df = pd.DataFrame([row(task="slalom", method="Zeta-x9")])
+    with pytest.raises(ValueError, match="slalom.*Zeta-x9.*walk_straight"):
+        format_paper_comparison(summarize(df, n_boot=20))

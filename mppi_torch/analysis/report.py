@@ -5,6 +5,8 @@ Writes into ``out_dir`` (default ``<sweep_dir>/report``):
 * ``episodes.csv`` — the tidy per-episode table of :func:`load_runs`;
 * ``summary.csv`` — :func:`summarize` (undefined values as empty cells);
 * ``tables.md`` — one paper-style Markdown table per task, with the sweep's settings;
+* ``paper_comparison.md`` — the paper's Tables I-III beside ours (population std, as the paper),
+  when the sweep has any of the paper's task/method cells;
 * ``<task>_{radar,tradeoff,steps,success}.{png,svg}`` — the figures.
 
 Each file is written to a temp file and renamed, so a reader never sees a partial report file.
@@ -18,6 +20,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+from .paper_reference import format_paper_comparison
 from .plots import write_plots
 from .tables import format_tables, load_runs, summarize, sweep_settings, write_csv
 
@@ -45,6 +48,11 @@ def write_report(
         "summary": write_csv(summary, out / "summary.csv"),
         "tables": write_text(out / "tables.md", format_tables(summary, settings=sweep_settings(df), source=str(sweep))),
     }
+    paper_summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed, ddof=0)
+    try:
+        paths["paper_comparison"] = write_text(out / "paper_comparison.md", format_paper_comparison(paper_summary))
+    except ValueError:  # none of the paper's cells in this sweep
+        pass
     paths.update(write_plots(summary, out))
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     return paths
