@@ -37,10 +37,15 @@ def _new_figure(width: float, height: float, **subplot_kw: Any) -> tuple["Figure
 def _save(fig: "Figure", out_dir: Path, stem: str, formats: Sequence[str]) -> list[Path]:
     from ..io import atomic_write
 
-    paths = []
-    for fmt in formats:
-        paths.append(atomic_write(out_dir / f"{stem}.{fmt}", lambda tmp, fmt=fmt: fig.savefig(tmp, format=fmt)))
-    return paths
+    import matplotlib
+
+    def save(tmp, fmt):
+        # No date and a fixed id salt: the same results give byte-identical SVG and PDF files, so a
+        # regenerated report only shows in a diff where a number changed.
+        with matplotlib.rc_context({"svg.hashsalt": stem}):
+            fig.savefig(tmp, format=fmt, metadata={"Date": None} if fmt in ("svg", "pdf") else None)
+
+    return [atomic_write(out_dir / f"{stem}.{fmt}", lambda tmp, fmt=fmt: save(tmp, fmt)) for fmt in formats]
 
 
 def _colours(summary: "pd.DataFrame") -> dict[str, Any]:
