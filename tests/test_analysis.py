@@ -370,3 +370,10 @@ def test_paper_comparison_without_shared_cells_names_both_sides():
     df = pd.DataFrame([row(task="slalom", method="Zeta-x9")])
     with pytest.raises(ValueError, match="slalom.*Zeta-x9.*walk_straight"):
         format_paper_comparison(summarize(df, n_boot=20))
+
+
+def test_qualified_method_names_keep_the_paper_order():
+    from mppi_torch.analysis.tables import METHOD_ORDER, ordered
+
+    names = ["Zeta-x9", "LinearInterp-w10 (matched)", "CubicSpline-k4 (matched)", "CubicSpline-k4", "Normal"]
+    assert ordered(names, METHOD_ORDER) == ["Normal", "CubicSpline-k4", "CubicSpline-k4 (matched)", "LinearInterp-w10 (matched)", "Zeta-x9"]

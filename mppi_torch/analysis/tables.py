@@ -262,9 +262,14 @@ def _group_rng(seed: int, task: str, method: str) -> np.random.Generator:
 
 
 def ordered(names: Iterable[str], preferred: Sequence[str]) -> list[str]:
-    """Unique names: those in ``preferred`` first, in its order, then the others sorted."""
+    """Unique names in ``preferred``'s order, then the others sorted.
+
+    A name with a qualifier, e.g. ``"CubicSpline-k4 (matched)"``, sorts right after its base name,
+    so a sweep of the matched-noise mode lists methods in the paper's order too.
+    """
+    rank = {name: i for i, name in enumerate(preferred)}
     unique = list(dict.fromkeys(names))
-    return [n for n in preferred if n in unique] + sorted(n for n in unique if n not in preferred)
+    return sorted(unique, key=lambda n: (rank.get(n.split(" (")[0], len(rank)), n))
 
 
 def _col(g: "pd.DataFrame", name: str) -> np.ndarray:
