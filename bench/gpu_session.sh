@@ -18,6 +18,10 @@ mkdir -p "$OUT"
 save_cache() { tar czf "$OUT/warp_cache.tgz" -C ~/.cache warp 2>/dev/null
   [ "$(stat -c %s "$OUT/warp_cache.tgz" 2>/dev/null || echo 0)" -le 16000000 ] || rm -f "$OUT/warp_cache.tgz"; }
 
+# limit WANT: WANT seconds, or fewer if DEADLINE (epoch seconds: the end of the device call) is nearer
+limit() { local want=$1; if [ -n "${DEADLINE:-}" ]; then local left=$(( DEADLINE - $(date +%s) )); [ "$left" -lt "$want" ] && want=$left; fi
+  [ "$want" -gt 1 ] && echo "$want" || echo 1; }
+
 sweep() {  # sweep NAME EXPERIMENT [overrides...]: run it, time it, pack its directory for the way back
   local name=$1 experiment=$2; shift 2
   local start=$(date +%s)
@@ -56,9 +60,9 @@ case "${1:-}" in
     tar czf "$OUT/sweeps.tgz" runs/sweeps
     ;;
   quick)
-    (cd bench && timeout "${BENCH_TIMEOUT:-330}" python bench_backends.py --backends warp --samples 30,256,1024,4096,16384 --horizon 40 \
+    (cd bench && timeout "$(limit "${BENCH_TIMEOUT:-330}")" python bench_backends.py --backends warp --samples 30,256,1024,4096,16384 --horizon 40 \
        --variants default --repeats 3) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
-    timeout "${BATCHED_TIMEOUT:-180}" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
+    timeout "$(limit "${BATCHED_TIMEOUT:-180}")" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
     save_cache
     ;;
