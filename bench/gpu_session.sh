@@ -60,7 +60,7 @@ case "${1:-}" in
     tar czf "$OUT/sweeps.tgz" runs/sweeps
     ;;
   quick)
-    (cd bench && timeout "$(limit "${BENCH_TIMEOUT:-330}")" python bench_backends.py --backends warp --samples 30,256,1024,4096,16384 --horizon 40 \
+    (cd bench && timeout "$(limit "${BENCH_TIMEOUT:-330}")" python bench_backends.py --backends warp --samples "${SAMPLES:-30,256,1024,4096,16384}" --horizon 40 \
        --variants default --repeats 3) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
     timeout "$(limit "${BATCHED_TIMEOUT:-180}")" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
