@@ -41,7 +41,7 @@ case "${1:-}" in
     (cd bench && timeout 240 python bench_backends.py --backends warp --samples 16,30,64,256,1024,4096,16384 --horizon 40 \
         --variants default --repeats 5) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
     (cd bench && timeout 120 python bench_backends.py --backends warp --samples 1024 --horizon 40 \
-        --variants per_step_cost,feet,pyramidal,iter8,iter4 --repeats 5 --eager-max 0 --kernel-names-at 0) \
+        --variants per_step_cost,feet,pyramidal,iter8,ls4,iter4 --repeats 5 --eager-max 0 --kernel-names-at 0) \
         > "$OUT/bench_warp_variants.json" 2> "$OUT/bench_warp_variants.err"
     (cd bench && timeout 60 python bench_backends.py --backends cpu --samples 30,256,1024,4096 --horizon 40 --repeats 3) \
         > "$OUT/bench_cpu.json" 2> "$OUT/bench_cpu.err"
