@@ -1,0 +1,48 @@
+"""bench/aot_kernels.py: which CUDA variants a CPU run records, and the sm_90 archive it packs."""
+
+from __future__ import annotations
+
+import importlib.util
+import tarfile
+from pathlib import Path
+
+import pytest
+
+wp = pytest.importorskip("warp")
+
+_spec = importlib.util.spec_from_file_location("aot_kernels", Path(__file__).parents[1] / "bench" / "aot_kernels.py")
+aot = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(aot)
+
+
+@wp.kernel(module="unique")
+def _double(a: wp.array(dtype=float)):
+    i = wp.tid()
+    a[i] = a[i] * 2.0
+
+
+def test_records_cuda_block_dims_and_packs_sm90_cubins(tmp_path, monkeypatch):
+    monkeypatch.setattr(wp.config, "kernel_cache_dir", str(tmp_path / "cache"))
+    a = wp.array([1.0, 2.0], dtype=float, device="cpu")
+    seen, restore = aot.record_cuda_variants()
+    try:
+        wp.launch(_double, dim=2, inputs=[a], device="cpu")
+        wp.launch(_double, dim=2, inputs=[a], device="cpu", block_dim=64)
+    finally:
+        restore()
+    assert wp.launch.__name__ == "launch"  # the wrapper is gone again
+    assert a.numpy().tolist() == [4.0, 8.0]  # the recorded launches really ran
+    module = _double.module
+    # a CPU launch runs with block_dim 1; a CUDA one would use the requested value or 256
+    assert seen == {(module, 256), (module, 64)}
+
+    names, failed = aot.compile_variants(seen, arch=90)
+    assert failed == {} and len(set(names)) == 2  # one cache entry per block_dim: their hashes differ
+    out = tmp_path / "kernels.tgz"
+    cache = Path(wp.config.kernel_cache_dir)  # Warp appends its version when it initialises here
+    assert aot.pack(cache, names, 90, out) == out.stat().st_size
+    with tarfile.open(out) as tar:
+        members = tar.getnames()
+    for name in names:
+        assert f"warp/{cache.name}/{name}/{name}.sm90.cubin" in members
+        assert f"warp/{cache.name}/{name}/{name}.meta" in members
