@@ -22,6 +22,7 @@ def _double(a: wp.array(dtype=float)):
 
 
 def test_records_cuda_block_dims_and_packs_sm90_cubins(tmp_path, monkeypatch):
+    wp.init()  # first, so that the cache dir monkeypatch restores is Warp's real one, not the pre-init None
     monkeypatch.setattr(wp.config, "kernel_cache_dir", str(tmp_path / "cache"))
     a = wp.array([1.0, 2.0], dtype=float, device="cpu")
     seen, restore = aot.record_cuda_variants()
@@ -39,10 +40,10 @@ def test_records_cuda_block_dims_and_packs_sm90_cubins(tmp_path, monkeypatch):
     names, failed = aot.compile_variants(seen, arch=90)
     assert failed == {} and len(set(names)) == 2  # one cache entry per block_dim: their hashes differ
     out = tmp_path / "kernels.tgz"
-    cache = Path(wp.config.kernel_cache_dir)  # Warp appends its version when it initialises here
+    cache = Path(wp.config.kernel_cache_dir)
     assert aot.pack(cache, names, 90, out) == out.stat().st_size
     with tarfile.open(out) as tar:
         members = tar.getnames()
     for name in names:
-        assert f"warp/{cache.name}/{name}/{name}.sm90.cubin" in members
-        assert f"warp/{cache.name}/{name}/{name}.meta" in members
+        assert f"warp/cache/{name}/{name}.sm90.cubin" in members
+        assert f"warp/cache/{name}/{name}.meta" in members
