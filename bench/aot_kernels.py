@@ -20,9 +20,10 @@ import os
 import tarfile
 import time
 from pathlib import Path
+from typing import Callable
 
 
-def record_cuda_variants() -> tuple[set, callable]:
+def record_cuda_variants() -> tuple[set, Callable[[], None]]:
     """Wrap wp.launch so each launch records (module, the block_dim a CUDA launch would use)."""
     import warp as wp
     import warp._src.context as ctx
@@ -52,8 +53,12 @@ def run_tasks(tasks: list[str], samples: int, horizon: int, steps: int) -> None:
     from mppi_torch.episode import EpisodeSpec, build_backend, run_episodes
 
     for task in tasks:
-        cfg = compose_config([f"task={task}", "backend=warp", "backend.device=cpu", f"max_steps={steps}", f"mppi.num_samples={samples}",
-                              f"mppi.horizon={horizon}", "disturbance.push_impulse=2", "disturbance.push_interval_steps=1", "disturbance.push_duration_steps=1"])
+        # pushes every step, so the disturbed plant's code paths load their kernels too
+        cfg = compose_config([
+            f"task={task}", "backend=warp", "backend.device=cpu", f"max_steps={steps}", f"mppi.num_samples={samples}",
+            f"mppi.horizon={horizon}", "disturbance.push_impulse=2", "disturbance.push_interval_steps=1",
+            "disturbance.push_duration_steps=1",
+        ])
         specs = [EpisodeSpec(0, SamplerConfig("cubic", 4)), EpisodeSpec(1, SamplerConfig("normal", None))]
         backend, plant = build_backend(cfg, len(specs), seeds=[0, 1])
         run_episodes(cfg, specs, backend=backend, plant=plant)
