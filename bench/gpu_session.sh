@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|final
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|final
 # Expects the wheels installed into /tmp/site (../shared/device/stage-wheels). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
 #             (EXPERIMENTS="paper_batched sample_efficiency_batched robustness_batched" for all three)
 #   quick:    the shortest useful call: iteration vs raw at N = 30..16384; batched vs sequential
+#   paper_tests: the paper grid, and the GPU tests in a second process beside it
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
@@ -14,7 +15,11 @@ OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
 # A fresh machine after a lost one may be handed the last one's compiled kernels (carry .warpcache/):
 # restoring them skips minutes of compiling. save_cache packs them for the way back (<= 16 MiB).
-[ -f .warpcache/warp_cache.tgz ] && mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
+# Once per call: the stages that run others must not unpack it again under a running process.
+if [ -z "${WARP_CACHE_RESTORED:-}" ] && [ -f .warpcache/warp_cache.tgz ]; then
+  mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
+fi
+export WARP_CACHE_RESTORED=1
 save_cache() { tar czf "$OUT/warp_cache.tgz" -C ~/.cache warp 2>/dev/null
   [ "$(stat -c %s "$OUT/warp_cache.tgz" 2>/dev/null || echo 0)" -le 16000000 ] || rm -f "$OUT/warp_cache.tgz"; }
 
@@ -72,10 +77,15 @@ case "${1:-}" in
     [ "$left" -gt 30 ] && TESTS_TIMEOUT=$left bash "$0" tests
     save_cache
     ;;
+  paper_tests)  # the paper grid (3 jobs on streams), with the GPU tests in a second process beside it
+    TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
+    EXPERIMENTS=paper_batched bash "$0" together
+    wait
+    ;;
   final)  # the robustness sweep, with the GPU tests beside it in a second process (no timing asserted)
     TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
     sweep robustness_batched robustness_batched
     wait
     ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|final" >&2; exit 2 ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|final" >&2; exit 2 ;;
 esac
