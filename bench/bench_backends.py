@@ -15,7 +15,8 @@ Per (backend, planning-model variant, N), with B = 1 controller and H steps:
 Variants change only the planning model: default (the task's), feet (only the feet collide),
 pyramidal (pyramidal friction cones), iter8 (solver iterations capped at 8), ls4 (line-search
 iterations capped at 4; the line search is 24 % of a step on the H100), iter4 (solver and
-line-search iterations capped at 4); per_step_cost evaluates the cost inside the captured step
+line-search iterations capped at 4), cg (the conjugate-gradient solver: no Cholesky factorisation
+per iteration, more iterations); per_step_cost evaluates the cost inside the captured step
 loop instead of once over the recorded states (warp only).
 """
 
@@ -43,7 +44,7 @@ from timing import median_seconds
 
 VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
             "iter8": {"solver_iterations": 8}, "iter4": {"solver_iterations": 4, "ls_iterations": 4},
-            "ls4": {"ls_iterations": 4},
+            "ls4": {"ls_iterations": 4}, "cg": {"solver": "cg"},
             "per_step_cost": {}}  # the last is a backend option: the cost inside the step loop
 
 

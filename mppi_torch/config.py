@@ -14,6 +14,7 @@ from omegaconf import MISSING
 
 SCENES = ("flat", "stairs", "big_box")
 CONES = ("pyramidal", "elliptic")
+SOLVERS = ("newton", "cg")  # the two constraint solvers MuJoCo Warp implements
 BACKENDS = ("cpu", "warp")
 
 
@@ -61,6 +62,9 @@ class ModelConfig:
     # solver iteration caps (None: MuJoCo's defaults, 100 / 50); fewer is a cheaper planner
     solver_iterations: Optional[int] = None
     ls_iterations: Optional[int] = None
+    # None: MuJoCo's default (Newton). "cg" does no Cholesky factorisation per iteration but
+    # takes more iterations; a candidate for a cheaper GPU planner
+    solver: Optional[str] = None
 
 
 @dataclass
@@ -209,6 +213,10 @@ def validate_run_config(cfg: Any) -> None:
         _check(
             model.robot_collision in ("all", "feet"),
             f"task.{which}.robot_collision={model.robot_collision!r}; valid: ['all', 'feet']",
+        )
+        _check(
+            model.solver is None or model.solver in SOLVERS,
+            f"task.{which}.solver={model.solver!r}; valid: {list(SOLVERS)} (or null for MuJoCo's default)",
         )
         for key in ("solver_iterations", "ls_iterations"):
             value = getattr(model, key)

@@ -40,6 +40,7 @@ def test_defaults_are_the_papers_settings():
         ("task.noise_sigma.walk_fast=[-0.1,0.1,0.1]", r"sigma must be >= 0"),
         ("mppi.weighting=boltzmann", r"valid: \['softmax', 'minmax'\]"),
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
+        ("task.planner_model.solver=pgs", r"solver='pgs'; valid: \['newton', 'cg'\]"),
     ],
 )
 def test_bad_values_name_the_value_and_the_valid_range(override, match):

@@ -205,3 +205,5 @@ def test_planner_solver_iteration_caps_reach_the_model():
     assert (m.opt.iterations, m.opt.ls_iterations) == (4, 3)
     default = build_model("flat", ModelConfig())
     assert (default.opt.iterations, default.opt.ls_iterations) == (100, 50)
+    assert default.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    assert build_model("flat", ModelConfig(solver="cg")).opt.solver == mujoco.mjtSolver.mjSOL_CG

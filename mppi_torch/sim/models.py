@@ -33,4 +33,6 @@ def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
         compiled.opt.iterations = model.solver_iterations
     if model.ls_iterations is not None:
         compiled.opt.ls_iterations = model.ls_iterations
+    if model.solver is not None:
+        compiled.opt.solver = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}[model.solver]
     return compiled
