@@ -62,8 +62,8 @@ class ModelConfig:
     # solver iteration caps (None: MuJoCo's defaults, 100 / 50); fewer is a cheaper planner
     solver_iterations: Optional[int] = None
     ls_iterations: Optional[int] = None
-    # None: MuJoCo's default (Newton). "cg" does no Cholesky factorisation per iteration but
-    # takes more iterations; a candidate for a cheaper GPU planner
+    # None: MuJoCo's default (Newton). "cg" does no Cholesky factorisation per iteration, but on
+    # the stairs it needs ~10x the iterations (docs/results/solver_iterations), so it is no cheaper
     solver: Optional[str] = None
 
 
