@@ -6,6 +6,7 @@ bar, metrics printed and written (with the resolved config) into the run directo
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -123,6 +124,17 @@ def failure_rows(cfg: RunConfig, error: BaseException) -> list[dict]:
     ]
 
 
+def _crash_error(results: Path) -> str | None:
+    """The error of a results.json that holds only crash rows (failure_reason 'error'), else None."""
+    try:
+        rows = json.loads(results.read_text())
+    except (OSError, ValueError) as err:  # atomic writes make this unlikely; a rerun is the safe answer
+        return f"unreadable results.json: {err}"
+    if isinstance(rows, list) and rows and all(isinstance(r, dict) and r.get("failure_reason") == "error" for r in rows):
+        return str(rows[0].get("error", "error"))
+    return None
+
+
 def _print_rows(rows: list[dict], output_dir: Path) -> None:
     for row in rows:
         status = "success" if row["success"] else f"failed ({row['failure_reason']})"
@@ -137,14 +149,20 @@ def _print_rows(rows: list[dict], output_dir: Path) -> None:
 def execute(run: RunConfig, output_dir: Path, multirun: bool) -> list[dict] | None:
     """One job of `mppi-run`: skip it if finished (resume), else run it and print its rows.
 
+    A job whose results.json holds only crash rows is not finished: a resume runs it again.
     A crash becomes a recorded failure row; in a multirun the sweep goes on, a single run exits 1.
     Returns the rows written, or None when the job was skipped or failed.
     """
     from .io import write_json
 
-    if run.resume and (output_dir / "results.json").exists():
-        print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
-        return None
+    results = output_dir / "results.json"
+    if run.resume and results.exists():
+        error = _crash_error(results)
+        if error is None:
+            print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
+            return None
+        # a crash row records no episode, only an error (a missing driver, a lost GPU): retry it
+        print(f"mppi-run: {output_dir} crashed last time ({error}); running it again")
     try:
         rows = run_job(run, output_dir)
     except Exception as err:  # a crashed run is a recorded failure; a sweep goes on

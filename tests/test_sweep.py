@@ -88,6 +88,16 @@ def test_a_crashing_run_records_a_failure_row_and_the_sweep_goes_on(tmp_path):
     assert good["steps_run"] == 8 and "error" not in good
     assert "Traceback" not in proc.stderr
 
+    # a rerun keeps the episode rows and retries the crash, which records its row again
+    good_dir = next(sweep / name for name in found if "no_such_keyframe" not in name)
+    mtime = (good_dir / "results.json").stat().st_mtime_ns
+    rerun = mppi_run("-m", "task.start_keyframe=sit,no_such_keyframe", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert rerun.stdout.count("is finished (results.json exists); skipping") == 1
+    assert rerun.stdout.count("crashed last time") == 1 and "no_such_keyframe" in rerun.stdout
+    assert (good_dir / "results.json").stat().st_mtime_ns == mtime
+    assert results(sweep) == found  # the retried crash wrote the same row again
+
 
 def _tiny_experiment(tmp_path, experiment, *params):
     sweep = tmp_path / experiment
