@@ -27,6 +27,12 @@ save_cache() { tar czf "$OUT/warp_cache.tgz" -C ~/.cache warp 2>/dev/null
 limit() { local want=$1; if [ -n "${DEADLINE:-}" ]; then local left=$(( DEADLINE - $(date +%s) )); [ "$left" -lt "$want" ] && want=$left; fi
   [ "$want" -gt 1 ] && echo "$want" || echo 1; }
 
+beside_tests() {  # beside_tests CMD...: the GPU tests in a second process while CMD runs (no timing asserted)
+  TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
+  "$@"
+  wait
+}
+
 sweep() {  # sweep NAME EXPERIMENT [overrides...]: run it, time it, pack its directory for the way back
   local name=$1 experiment=$2; shift 2
   local start=$(date +%s)
@@ -77,15 +83,7 @@ case "${1:-}" in
     [ "$left" -gt 30 ] && TESTS_TIMEOUT=$left bash "$0" tests
     save_cache
     ;;
-  paper_tests)  # the paper grid (3 jobs on streams), with the GPU tests in a second process beside it
-    TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
-    EXPERIMENTS=paper_batched bash "$0" together
-    wait
-    ;;
-  final)  # the robustness sweep, with the GPU tests beside it in a second process (no timing asserted)
-    TESTS_TIMEOUT=${TESTS_TIMEOUT:-500} bash "$0" tests > "$OUT/tests_stage.log" 2>&1 &
-    sweep robustness_batched robustness_batched
-    wait
-    ;;
+  paper_tests) EXPERIMENTS=paper_batched beside_tests bash "$0" together ;;  # the paper grid, 3 jobs on streams
+  final) beside_tests sweep robustness_batched robustness_batched ;;
   *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|final" >&2; exit 2 ;;
 esac

@@ -20,6 +20,7 @@ from mppi_torch.robots import (
     build_go1,
 )
 from mppi_torch.scenes import build_scene
+from mppi_torch.tasks.tracker import tilt_cosine
 
 EXPECTED_MASS = 5.204 + 4 * (0.68 + 1.009 + 0.195862)
 
@@ -163,8 +164,7 @@ def test_stands_on_flat_ground(cone: str, override: bool) -> None:
     heights = np.array(heights)
     assert np.all(np.abs(heights - z0) < 0.04), (heights.min(), heights.max())
     # z-axis of the trunk stays within ~2 deg of vertical.
-    w, x, y, z = d.qpos[3:7]
-    assert 1 - 2 * (x * x + y * y) > np.cos(np.deg2rad(2.0))
+    assert tilt_cosine(d.qpos[None, 3:7])[0] > np.cos(np.deg2rad(2.0))
     assert np.all(np.isfinite(d.qpos))
 
 
@@ -179,8 +179,7 @@ def test_sit_to_stand(cone: str) -> None:
         d.ctrl[:] = (1 - alpha) * start + alpha * goal
         mujoco.mj_step(m, d)
     assert d.qpos[2] == pytest.approx(0.27 + FOOT_RADIUS, abs=0.04)
-    w, x, y, z = d.qpos[3:7]
-    assert 1 - 2 * (x * x + y * y) > np.cos(np.deg2rad(3.0))
+    assert tilt_cosine(d.qpos[None, 3:7])[0] > np.cos(np.deg2rad(3.0))  # trunk within 3 deg of upright
 
 
 def test_feet_only_collision_model_keeps_dynamics_but_drops_body_contacts():

@@ -34,5 +34,5 @@ def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
     if model.ls_iterations is not None:
         compiled.opt.ls_iterations = model.ls_iterations
     if model.solver is not None:
-        compiled.opt.solver = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}[model.solver]
+        compiled.opt.solver = getattr(mujoco.mjtSolver, f"mjSOL_{model.solver.upper()}")  # names: config.SOLVERS
     return compiled
