@@ -3,8 +3,9 @@
 #
 #   bash bench/stage_site.sh            # here, in the project root; about 3 minutes on 2 cores
 #
-# ../shared/device/stage-wheels ships the wheels themselves: 165 MB in 56 MiB chunks, and with this
-# repo's own 8.6 MB a chunk no longer fits the device tool's 64 MiB per call. Unpacked and xz-compressed
+# ../shared/device/stage-wheels ships the wheels themselves: 165 MB in 56 MiB chunks, which leaves a
+# call under the device tool's 64 MiB only while this repo stays under ~8 MB, and no room for the kernel
+# cache beside the last chunk. Unpacked and xz-compressed
 # (warp's examples and tests left out) the same packages are 111 MB, so 3 chunks of 37 MB fit, and the
 # third still has room for the kernel cache (.warpcache/, 10 MB). Calls on the device machine:
 #   1: carry [".whl1"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/
