@@ -40,7 +40,7 @@ from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
 from mppi_torch.tasks.cost import LocomotionCost
 from mppi_torch.tasks.tracker import WaypointTracker
 
-from timing import median_seconds
+from timing import keep_warp_logs_off_stdout, median_seconds
 
 VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
             "iter8": {"solver_iterations": 8}, "iter4": {"solver_iterations": 4, "ls_iterations": 4},
@@ -147,6 +147,7 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
 
 
 def main() -> None:
+    keep_warp_logs_off_stdout()
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--backends", default="cpu,warp")
     parser.add_argument("--samples", default="30,256,1024,4096,16384")

@@ -14,6 +14,7 @@ import json
 import time
 
 import torch
+from timing import keep_warp_logs_off_stdout
 
 from mppi_torch.app import compose_config
 from mppi_torch.config import SamplerConfig
@@ -24,6 +25,7 @@ PAPER_METHODS = [SamplerConfig("normal", None), SamplerConfig("cubic", 4), Sampl
 
 
 def main() -> None:
+    keep_warp_logs_off_stdout()
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--backend", default="warp", choices=["cpu", "warp"])
     parser.add_argument("--task", default="walk_straight")

@@ -46,7 +46,7 @@ case "${1:-}" in
   tests)
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv > "$OUT/gpu.txt"
     python -c "import torch, warp, mujoco, mujoco_warp; print(torch.__version__, warp.__version__, mujoco.__version__)" >> "$OUT/gpu.txt" 2>&1
-    timeout "${TESTS_TIMEOUT:-400}" python -m pytest -q -m gpu tests/ -p no:cacheprovider -ra --durations=10 2>&1 | tee "$OUT/pytest_gpu.log"
+    timeout "${TESTS_TIMEOUT:-400}" python -m pytest -v -m gpu tests/ -p no:cacheprovider -ra --durations=10 2>&1 | tee "$OUT/pytest_gpu.log"
     ;;
   bench)
     (cd bench && timeout 240 python bench_backends.py --backends warp --samples 16,30,64,256,1024,4096,16384 --horizon 40 \

@@ -19,3 +19,12 @@ def median_seconds(fn: Callable[[], object], repeats: int, sync: Callable[[], No
         sync()
         times.append(time.perf_counter() - start)
     return float(np.median(times))
+
+
+def keep_warp_logs_off_stdout() -> None:
+    """Warp logs each module load on stdout, which would break the JSON these scripts print there."""
+    try:
+        import warp
+    except ImportError:  # the CPU-only benches run without warp
+        return
+    warp.config.log_level = warp.LOG_WARNING

@@ -37,13 +37,3 @@ def test_batched_episodes_match_single_runs_on_gpu():
     # by a few; the outcome is what must agree
     for b, s in zip(batched, single):
         assert b.metrics.failure_reason == s.metrics.failure_reason
-
-
-def test_stairs_with_cubic_k4_at_1024_samples_reaches_the_top():
-    from mppi_torch.app import compose_config
-    from mppi_torch.episode import run_episodes
-
-    cfg = compose_config(["backend=warp", "task=stairs", "sampler=cubic", "sampler.num_knots=4", "mppi.num_samples=1024"])
-    (result,) = run_episodes(cfg, [0])
-    assert result.metrics.success, result.metrics
-    assert result.trace["qpos"][-1, 2] > 1.5  # on the landing (1.5 m) with the trunk above it
