@@ -7,7 +7,8 @@
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
 #             (EXPERIMENTS="paper_batched sample_efficiency_batched robustness_batched" for all three)
 #   quick:    the shortest useful call: iteration vs raw at N = 30..16384; batched vs sequential
-#   paper_tests: the paper grid, and the GPU tests in a second process beside it
+#   paper_tests: the paper grid, and the GPU tests in a second process beside it (session 5: the
+#             two together starve each other; prefer `tests`, then `together` again and again)
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
@@ -20,6 +21,9 @@ if [ -z "${WARP_CACHE_RESTORED:-}" ] && [ -f .warpcache/warp_cache.tgz ]; then
   mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
 fi
 export WARP_CACHE_RESTORED=1
+# a sweep killed at its limit keeps its episodes in flight on this machine's disk (runs/ is not
+# sent back): the same stage run again on the warm machine continues them (mppi_torch.checkpoint)
+CHECKPOINT_S=${CHECKPOINT_S:-60}
 save_cache() { tar czf "$OUT/warp_cache.tgz" -C ~/.cache warp 2>/dev/null
   [ "$(stat -c %s "$OUT/warp_cache.tgz" 2>/dev/null || echo 0)" -le 16000000 ] || rm -f "$OUT/warp_cache.tgz"; }
 
@@ -36,10 +40,10 @@ beside_tests() {  # beside_tests CMD...: the GPU tests in a second process while
 sweep() {  # sweep NAME EXPERIMENT [overrides...]: run it, time it, pack its directory for the way back
   local name=$1 experiment=$2; shift 2
   local start=$(date +%s)
-  timeout "${SWEEP_TIMEOUT:-560}" python -m mppi_torch.app -m experiment="$experiment" save_trace=false progress=false "$@" \
-    2>&1 | tee "$OUT/$name.log"
+  timeout "${SWEEP_TIMEOUT:-560}" python -m mppi_torch.app -m experiment="$experiment" save_trace=false progress=false \
+    checkpoint_every_s="$CHECKPOINT_S" "$@" 2>&1 | tee "$OUT/$name.log"
   echo "wall_s $(( $(date +%s) - start ))" | tee -a "$OUT/$name.log"
-  tar czf "$OUT/$name.tgz" "runs/sweeps/$name"
+  tar czf "$OUT/$name.tgz" --exclude=checkpoint.pt "runs/sweeps/$name"
 }
 
 case "${1:-}" in
@@ -66,9 +70,10 @@ case "${1:-}" in
   together)
     start=$(date +%s)
     timeout "${SWEEP_TIMEOUT:-560}" python bench/run_experiments_together.py ${EXPERIMENTS:-paper_batched sample_efficiency_batched} \
-      -- save_trace=false progress=false > "$OUT/together.log" 2>&1
+      -- save_trace=false progress=false checkpoint_every_s="$CHECKPOINT_S" > "$OUT/together.log" 2>&1
     echo "wall_s $(( $(date +%s) - start ))" | tee -a "$OUT/together.log"
-    tar czf "$OUT/sweeps.tgz" runs/sweeps
+    ls -la runs/sweeps/*/*/checkpoint.pt >> "$OUT/together.log" 2>/dev/null  # what the next call continues
+    tar czf "$OUT/sweeps.tgz" --exclude=checkpoint.pt runs/sweeps
     ;;
   quick)
     (cd bench && timeout "$(limit "${BENCH_TIMEOUT:-330}")" python bench_backends.py --backends warp --samples "${SAMPLES:-30,256,1024,4096,16384}" --horizon 40 \

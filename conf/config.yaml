@@ -29,7 +29,7 @@ hydra:
     config:
       override_dirname:
         # keys that do not change what a run computes stay out of its directory name
-        exclude_keys: [progress, sweep_name, resume, save_trace, backend.nthread, experiment, hydra.sweep.dir]
+        exclude_keys: [progress, sweep_name, resume, save_trace, checkpoint_every_s, backend.nthread, experiment, hydra.sweep.dir]
   run:
     dir: runs/single/${now:%Y-%m-%d}/${now:%H-%M-%S}_${task.name}_${sampler.name}_seed${seed}
   sweep:

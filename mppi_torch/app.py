@@ -81,11 +81,14 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
 def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
     """Run the configured episodes and write results.json, results.csv, traces and config.
 
-    results.json is written last and atomically: its presence marks the run as finished.
+    results.json is written last and atomically: its presence marks the run as finished. Until
+    then the episodes in flight are checkpointed every cfg.checkpoint_every_s, and a rerun
+    continues from the checkpoint.
     """
     import pandas as pd
     from tqdm import tqdm
 
+    from .checkpoint import CHECKPOINT_NAME
     from .episode import run_episodes
     from .io import write_json, write_npz, write_text
 
@@ -95,12 +98,15 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
     bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {label}", unit="step", disable=not cfg.progress)
 
     def progress(step: int, active) -> None:
-        bar.update(1)
+        if bar.n == 0 and step > 0:
+            print(f"mppi-run: {output_dir} continues from its checkpoint at control step {step}")
+        bar.update(step + 1 - bar.n)
         if step % 25 == 0:
             bar.set_postfix(active=int(active.sum()))
 
+    checkpoint = output_dir / CHECKPOINT_NAME
     try:
-        results = run_episodes(cfg, specs, progress=progress)
+        results = run_episodes(cfg, specs, progress=progress, checkpoint=checkpoint, checkpoint_every_s=cfg.checkpoint_every_s)
     finally:
         bar.close()
     rows = []
@@ -111,6 +117,7 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
             write_npz(output_dir / name, result.trace)
     write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False))
     write_json(output_dir / "results.json", rows)
+    checkpoint.unlink(missing_ok=True)  # only now: the results are safe
     return rows
 
 

@@ -146,6 +146,9 @@ class RunConfig:
     output_dir: Optional[str] = None  # None: Hydra's run directory
     sweep_name: str = "default"  # multirun output goes to runs/sweeps/<sweep_name>/<overrides>
     resume: bool = True  # skip a run whose results.json exists (a rerun of a killed sweep)
+    # save the episodes in flight to <run dir>/checkpoint.pt at most this often (0: never); a
+    # rerun of a killed job continues from there instead of from step 0
+    checkpoint_every_s: float = 120.0
     # pack several methods into one process: each sampler x num_episodes seeds, in lockstep
     batch_samplers: List[SamplerConfig] = field(default_factory=list)
 
@@ -167,6 +170,7 @@ def validate_run_config(cfg: Any) -> None:
     from .samplers import NOISE_SCALE_MODES, SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
     from .mppi import NOMINAL_MODES, WEIGHTINGS
 
+    _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi
     _check(m.num_samples >= 1, f"mppi.num_samples N={m.num_samples} must be >= 1")
     _check(m.horizon >= 2, f"mppi.horizon H={m.horizon} must be >= 2")

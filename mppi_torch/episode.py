@@ -9,6 +9,7 @@ episode's numbers are those it would have alone (per-episode generators, per-epi
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -16,6 +17,7 @@ from typing import Callable, Sequence
 import numpy as np
 import torch
 
+from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save_checkpoint, set_generator_states
 from .config import RunConfig, SamplerConfig
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .mppi import MPPIConfig, MPPIController
@@ -123,12 +125,58 @@ def build_plant_model(cfg: RunConfig):
     return perturb_plant_model(build_model(cfg.task.scene, cfg.task.plant_model), _disturbance(cfg))
 
 
+@dataclass
+class _LoopState:
+    """What the lockstep loop carries from one control step to the next (for checkpoints)."""
+
+    plant: Plant
+    tracker: WaypointTracker
+    groups: list[_ControllerGroup]
+    trace: dict[str, np.ndarray]  # (B, T, ...) preallocated
+    steps_run: np.ndarray  # (B,)
+    failure: np.ndarray  # (B,) object
+    active: np.ndarray  # (B,) bool
+
+    def capture(self, next_step: int) -> dict:
+        """The state before control step `next_step` (CPU tensors, lists, strings)."""
+        return {
+            "step": next_step,
+            "plant": self.plant.state_dict(),
+            "tracker": self.tracker.state_dict(),
+            "controllers": [g.controller.state_dict() for g in self.groups],
+            "generators": [generator_states(g.generators) for g in self.groups],
+            "trace": {k: torch.from_numpy(v[:, :next_step].copy()) for k, v in self.trace.items()},
+            "steps_run": torch.from_numpy(self.steps_run.copy()),
+            "failure": [str(f) for f in self.failure],
+            "active": torch.from_numpy(self.active.copy()),
+        }
+
+    def restore(self, saved: dict) -> int:
+        """Load `capture`'s output in place; returns the control step to continue from."""
+        if len(saved["controllers"]) != len(self.groups):
+            raise ValueError(f"checkpoint has {len(saved['controllers'])} controller groups, this batch {len(self.groups)}")
+        step = int(saved["step"])
+        self.plant.load_state_dict(saved["plant"])
+        self.tracker.load_state_dict(saved["tracker"])
+        for group, controller, generators in zip(self.groups, saved["controllers"], saved["generators"]):
+            group.controller.load_state_dict(controller)
+            set_generator_states(group.generators, generators)
+        for name, values in saved["trace"].items():
+            self.trace[name][:, :step] = values.numpy()
+        self.steps_run[:] = saved["steps_run"].numpy()
+        self.failure[:] = saved["failure"]
+        self.active[:] = saved["active"].numpy()
+        return step
+
+
 def run_episodes(
     cfg: RunConfig,
     episodes: Sequence[int | EpisodeSpec],
     backend: RolloutBackend | None = None,
     plant: Plant | None = None,
     progress: Callable[[int, np.ndarray], None] | None = None,
+    checkpoint: str | os.PathLike | None = None,
+    checkpoint_every_s: float = 0.0,
 ) -> list[EpisodeResult]:
     """Run the episodes in lockstep (B = len(episodes)); one result (metrics + trace) each.
 
@@ -136,6 +184,9 @@ def run_episodes(
     one batch can compare methods (episodes sharing a sampler share one MPPIController).
     backend / plant may be passed in to reuse them across calls (they are not closed then).
     progress(step, active) is called after every control step.
+    checkpoint: a file to resume from if it holds this job's checkpoint (`mppi_torch.checkpoint`),
+    and, when checkpoint_every_s > 0, to save the batch in flight to at most that often. The
+    caller deletes it once the results are safely written.
     """
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
@@ -167,11 +218,16 @@ def run_episodes(
     active = np.ones(B, dtype=bool)
     # the timing fence waits for this thread's stream only, so episode threads on other streams overlap
     sync = torch.cuda.current_stream(device).synchronize if device.type == "cuda" else (lambda: None)
+    loop = _LoopState(plant, tracker, groups, trace, steps_run, failure, active)
+    fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""
+    saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
+    first_step = loop.restore(saved) if saved is not None else 0
+    last_save = time.monotonic()
 
     try:
-        for step in range(T):
+        for step in range(first_step, T):
             # the first step captures the graphs (exclusive); later ones only replay them
-            with CUDA_SECTIONS.exclusive() if step == 0 else CUDA_SECTIONS.shared():
+            with CUDA_SECTIONS.exclusive() if step == first_step else CUDA_SECTIONS.shared():
                 qpos, qvel = plant.state()
                 refs = tracker.references(qpos.cpu().numpy(), H)
                 active_t = torch.from_numpy(active).to(device)
@@ -211,6 +267,9 @@ def run_episodes(
                     progress(step, active)
                 if not active.any():
                     break
+                if checkpoint_every_s > 0 and time.monotonic() - last_save >= checkpoint_every_s:
+                    save_checkpoint(checkpoint, fingerprint, loop.capture(step + 1))
+                    last_save = time.monotonic()
     finally:
         if owns:
             with CUDA_SECTIONS.exclusive():

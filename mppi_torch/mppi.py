@@ -133,6 +133,19 @@ class MPPIController:
             self.nominal = shift_trajectory(trajectory)
         return trajectory[:, 0]
 
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """What the controller carries between iterations: the nominal (B, H, m) or (B, K, m)."""
+        self._require_reset()
+        return {"nominal": self.nominal.detach().clone()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Continue from `state_dict()`'s output (after `reset` with the same batch size)."""
+        self._require_reset()
+        nominal = state["nominal"]
+        if tuple(nominal.shape) != tuple(self.nominal.shape):
+            raise ValueError(f"checkpointed nominal has shape {tuple(nominal.shape)}, this controller {tuple(self.nominal.shape)}")
+        self.nominal = nominal.to(device=self.nominal.device, dtype=self.nominal.dtype)
+
     def _require_reset(self) -> None:
         if self.nominal is None:
             raise RuntimeError("call MPPIController.reset(initial, batch_size) before sampling")

@@ -206,3 +206,27 @@ def test_atomic_writes_leave_no_temp_file_and_respect_the_umask(tmp_path):
     mask = os.umask(0o022)
     os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_a_killed_run_continues_from_its_checkpoint(tmp_path):
+    out, fresh = tmp_path / "killed", tmp_path / "fresh"
+    args = [*TINY, "max_steps=400", "checkpoint_every_s=0.000001", f"hydra.run.dir={tmp_path / 'h'}"]
+    proc = subprocess.Popen([sys.executable, "-m", "mppi_torch.app", *args, f"output_dir={out}"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    while not (out / "checkpoint.pt").exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(0.2)  # a few more steps
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert (out / "checkpoint.pt").exists() and not (out / "results.json").exists(), "kill landed too late"
+
+    rerun = mppi_run(*args, f"output_dir={out}", cwd=tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert "continues from its checkpoint at control step" in rerun.stdout
+    assert not (out / "checkpoint.pt").exists()  # removed once results.json is written
+    uninterrupted = mppi_run(*args, f"output_dir={fresh}", cwd=tmp_path)
+    assert uninterrupted.returncode == 0, uninterrupted.stderr
+    (resumed_row,), (fresh_row,) = (json.loads((d / "results.json").read_text()) for d in (out, fresh))
+    for key in ("success", "steps_run", "steps_to_goal", "final_x", "final_z", "action_rate", "torque_rms"):
+        assert resumed_row[key] == fresh_row[key], key

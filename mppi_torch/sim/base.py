@@ -55,3 +55,11 @@ class Plant(Protocol):
     def set_trunk_wrench(self, wrench: torch.Tensor) -> None:
         """World-frame force and torque (B, 6) on the trunk, held until set again (pushes)."""
         ...
+
+    def state_dict(self) -> dict:
+        """Everything the next step depends on, as CPU tensors (for checkpoints)."""
+        ...
+
+    def load_state_dict(self, state: dict) -> None:
+        """Continue from `state_dict()`'s output (same model and batch size)."""
+        ...

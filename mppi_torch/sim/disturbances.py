@@ -96,6 +96,28 @@ class DisturbedPlant:
         self.plant.step(applied, active)
         self.step_count += 1
 
+    def state_dict(self) -> dict:
+        """The wrapped plant's state, the pending delayed actions, the push streams and schedule."""
+        return {
+            "plant": self.plant.state_dict(),
+            "step_count": self.step_count,
+            "queue": [u.cpu() for u in self.queue],
+            "rngs": [rng.bit_generator.state for rng in self.rngs],
+            "push_force": self.push_force,
+            "pushes": [list(p) for p in self.pushes],
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        if len(state["rngs"]) != len(self.rngs):
+            raise ValueError(f"checkpoint has {len(state['rngs'])} push streams for {len(self.rngs)} episodes")
+        self.plant.load_state_dict(state["plant"])
+        self.step_count = int(state["step_count"])
+        self.queue = deque(state["queue"])  # plants take actions from any device
+        for rng, s in zip(self.rngs, state["rngs"]):
+            rng.bit_generator.state = s
+        self.push_force = state["push_force"]
+        self.pushes = [tuple(p) for p in state["pushes"]]
+
     @property
     def model(self) -> mujoco.MjModel:
         return self.plant.model

@@ -128,5 +128,25 @@ class CpuPlant:
         bad = mujoco.mjtWarning.mjWARN_BADQACC
         return torch.tensor([d.warning[bad].number > 0 for d in self.datas])
 
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """MuJoCo's full integration state of each copy (B, size): mj_step continues from it exactly."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        size = mujoco.mj_stateSize(self.model, spec)
+        states = np.zeros((len(self.datas), size))
+        for b, data in enumerate(self.datas):
+            mujoco.mj_getState(self.model, data, states[b], spec)
+        return {"integration_state": torch.from_numpy(states), "diverged": self.diverged()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        states = state["integration_state"].numpy()
+        expected = (len(self.datas), mujoco.mj_stateSize(self.model, spec))
+        if states.shape != expected:
+            raise ValueError(f"checkpointed plant state has shape {states.shape}, this plant {expected}")
+        bad = mujoco.mjtWarning.mjWARN_BADQACC
+        for data, s, diverged in zip(self.datas, states, state["diverged"].tolist()):
+            mujoco.mj_setState(self.model, data, s, spec)  # no mj_forward: the next mj_step does it
+            data.warning[bad].number = int(diverged)
+
     def close(self) -> None:
         pass

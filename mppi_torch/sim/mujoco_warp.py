@@ -619,6 +619,20 @@ class WarpPlant:
     def diverged(self) -> torch.Tensor:
         return self._diverged.clone()
 
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The state mjw.step reads (qpos, qvel, act, time, warm start, ctrl, applied wrenches)."""
+        state = {k: v.detach().cpu().clone() for k, v in self._views.items()}
+        state.update(ctrl=self._ctrl.cpu().clone(), xfrc_applied=self._xfrc.cpu().clone(), diverged=self._diverged.cpu().clone())
+        return state
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        targets = {**self._views, "ctrl": self._ctrl, "xfrc_applied": self._xfrc, "diverged": self._diverged}
+        for name, target in targets.items():
+            value = state[name]
+            if tuple(value.shape) != tuple(target.shape):
+                raise ValueError(f"checkpointed plant {name} has shape {tuple(value.shape)}, this plant {tuple(target.shape)}")
+            target.copy_(value.to(target.device, target.dtype))
+
     def close(self) -> None:
         wp.synchronize_device(self.wp_device)
         self._graph = None

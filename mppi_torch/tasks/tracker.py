@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import torch
 
 from ..config import TaskConfig
 from ..gait import GaitReference, get_gait, make_gait_table
@@ -59,6 +60,20 @@ class WaypointTracker:
         self.success_step = np.full(B, -1, dtype=np.int64)
         # each gait keeps its own phase counter, advanced only while it is in use
         self.phase = np.zeros((B, len(self.gait_names)), dtype=np.int64)
+
+    # the progression arrays reset() makes: all the state an episode carries between steps
+    _STATE = ("goal_index", "elapsed", "timer_done", "waiting", "success", "fallen", "success_step", "phase")
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        return {name: torch.from_numpy(getattr(self, name).copy()) for name in self._STATE}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        for name in self._STATE:
+            current = getattr(self, name)
+            value = state[name].numpy()
+            if value.shape != current.shape:
+                raise ValueError(f"checkpointed tracker.{name} has shape {value.shape}, this batch {current.shape}")
+            setattr(self, name, value.astype(current.dtype))
 
     @property
     def current_gait(self) -> np.ndarray:
