@@ -169,6 +169,12 @@ class _LoopState:
         return step
 
 
+def _steady(iter_ms: np.ndarray, warmup: np.ndarray) -> np.ndarray:
+    """The iteration times without the warm-up steps (all of them if nothing else is left)."""
+    steady = iter_ms[~warmup]
+    return steady if steady.size else iter_ms
+
+
 def run_episodes(
     cfg: RunConfig,
     episodes: Sequence[int | EpisodeSpec],
@@ -212,6 +218,9 @@ def run_episodes(
         "actuator_force": np.zeros((B, T, m)),
         "goal_index": np.zeros((B, T), dtype=np.int64),
         "iter_ms": np.zeros((B, T)),
+        # the first step of a process (also of a resumed one) captures the CUDA graphs and loads
+        # kernels: it is kept in iter_ms but left out of ms_per_iter, which is the steady rate
+        "timing_warmup": np.zeros((B, T), dtype=bool),
     }
     steps_run = np.zeros(B, dtype=np.int64)
     failure = np.array([""] * B, dtype=object)
@@ -256,6 +265,7 @@ def run_episodes(
                 trace["actuator_force"][rows, step] = plant.actuator_force().cpu().numpy()[rows]
                 trace["goal_index"][rows, step] = tracker.goal_index[rows]
                 trace["iter_ms"][rows, step] = elapsed_ms
+                trace["timing_warmup"][rows, step] = step == first_step
                 steps_run[rows] = step + 1
 
                 diverged = plant.diverged().cpu().numpy() | ~np.all(np.isfinite(qpos_np), axis=1)
@@ -285,7 +295,7 @@ def run_episodes(
         success = bool(tracker.success[b])
         metrics = episode_metrics(
             success, "none" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
-            ep_trace["iter_ms"], ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
+            _steady(ep_trace["iter_ms"], ep_trace["timing_warmup"]), ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
         metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.plant_model.timestep))
         results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))

@@ -56,6 +56,11 @@ def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
     resumed = run_episodes(cfg, episodes, progress=lambda step, active: seen.append(step), checkpoint=checkpoint)
     assert seen[0] == 8  # it did not start over
     _assert_same_episodes(resumed, uninterrupted)
+    # each process's first step (graph capture, kernel loads) is left out of the steady ms/iteration
+    assert np.flatnonzero(uninterrupted[0].trace["timing_warmup"]).tolist() == [0]
+    assert np.flatnonzero(resumed[0].trace["timing_warmup"]).tolist() == [0, 8]
+    trace = resumed[0].trace
+    assert resumed[0].metrics.ms_per_iter_mean == pytest.approx(trace["iter_ms"][~trace["timing_warmup"]].mean())
 
 
 def test_a_checkpoint_of_another_job_is_ignored_with_a_warning(tmp_path):

@@ -432,7 +432,8 @@ def format_tables(
     parts += [
         "",
         "Steps to Goal: mean ± std over all episodes, failures counted at the step cap; "
-        "Time: mean ± pooled per-iteration std (ms per MPPI iteration); "
+        "Time: mean ± pooled per-iteration std (ms per MPPI iteration; runs whose trace records `timing_warmup` "
+        "leave out each process's first, graph-capturing iteration); "
         f"brackets: 95 % CIs (Wilson for success, bootstrap of the mean otherwise); "
         f"std with ddof={summary.attrs.get('ddof', 1)}; "
         "`-`: undefined.",
