@@ -6,7 +6,7 @@
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
 #             (EXPERIMENTS="paper_batched sample_efficiency_batched robustness_batched" for all three)
-#   quick:    the shortest useful call: iteration vs raw at N = 30..16384; batched vs sequential
+#   quick:    the shortest useful call: iteration vs raw at N = 30..16384; stream overlap; batched vs sequential
 #   paper_tests: the paper grid, and the GPU tests in a second process beside it (session 5: the
 #             two together starve each other; prefer `tests`, then `together` again and again)
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
@@ -78,6 +78,8 @@ case "${1:-}" in
   quick)
     (cd bench && timeout "$(limit "${BENCH_TIMEOUT:-330}")" python bench_backends.py --backends warp --samples "${SAMPLES:-30,256,1024,4096,16384}" --horizon 40 \
        --variants default --repeats 3) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
+    # whether the paper grid's three task jobs overlap on streams (session 5: they did not finish in 520 s)
+    timeout "$(limit 120)" python bench/bench_streams.py > "$OUT/bench_streams.json" 2> "$OUT/bench_streams.err"
     timeout "$(limit "${BATCHED_TIMEOUT:-180}")" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
     save_cache

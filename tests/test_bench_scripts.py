@@ -1,0 +1,31 @@
+"""The bench scripts run and print parseable JSON on stdout (smoke runs at toy sizes, no timings asserted)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCH = Path(__file__).resolve().parent.parent / "bench"
+
+
+def bench_json(script: str, *args: str) -> dict:
+    proc = subprocess.run([sys.executable, script, *args], cwd=BENCH, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout)  # stdout holds the JSON alone: no library or Warp log lines
+
+
+def test_batched_episodes_bench_on_the_cpu_backend():
+    result = bench_json("bench_batched_episodes.py", "--backend", "cpu", "--task", "walk_straight", "--seeds", "1",
+                        "--max-steps", "2", "--samples", "4")
+    assert result["episodes"] == 5 and result["outcome_agrees"] == "5/5"
+    assert result["steps_run_batched"] == result["steps_run_sequential"] == 10
+
+
+def test_streams_bench_on_warps_cpu_device():
+    pytest.importorskip("warp")
+    pytest.importorskip("mujoco_warp")
+    result = bench_json("bench_streams.py", "--batch", "2", "--samples", "2", "--horizon", "3", "--repeats", "1")
+    assert set(result["alone_ms"]) == {"walk_straight", "stairs", "big_box"}
+    assert all(ms > 0 for ms in result["alone_ms"].values())
