@@ -135,3 +135,21 @@ def test_cpu_plant_state_holds_mujocos_integration_state():
     assert plant.state_dict()["integration_state"].shape == (1, size)
     with pytest.raises(ValueError, match="checkpointed plant state has shape"):
         plant.load_state_dict({"integration_state": torch.zeros(2, size), "diverged": torch.zeros(2, dtype=torch.bool)})
+
+
+def test_a_killed_batch_on_warps_cpu_device_resumes_to_the_same_outcome(tmp_path):
+    pytest.importorskip("warp")
+    pytest.importorskip("mujoco_warp")
+    cfg = compose_config(["backend=warp", "backend.device=cpu", "max_steps=6", "mppi.num_samples=4", "mppi.horizon=5",
+                          "sampler.num_knots=3", "disturbance.action_delay_steps=1"])
+    episodes = [EpisodeSpec(0), EpisodeSpec(1)]
+    uninterrupted = run_episodes(cfg, episodes)
+    checkpoint = tmp_path / "checkpoint.pt"
+    with pytest.raises(Killed):
+        run_episodes(cfg, episodes, progress=_kill_at(3), checkpoint=checkpoint, checkpoint_every_s=1e-9)
+    resumed = run_episodes(cfg, episodes, checkpoint=checkpoint)
+    for r, u in zip(resumed, uninterrupted):
+        assert r.metrics.steps_run == u.metrics.steps_run == 6
+        # float32 physics; the same kernels in the same order on the CPU device
+        np.testing.assert_allclose(r.trace["qpos"], u.trace["qpos"], atol=1e-5)
+        np.testing.assert_allclose(r.trace["ctrl"], u.trace["ctrl"], atol=1e-5)
