@@ -13,6 +13,7 @@ import argparse
 import json
 import time
 
+import numpy as np
 import torch
 from timing import keep_warp_logs_off_stdout
 
@@ -66,6 +67,9 @@ def main() -> None:
         "batched_s": batched_s, "sequential_s": sequential_s, "speedup": sequential_s / batched_s,
         "steps_run_batched": int(sum(r.metrics.steps_run for r in batched)),
         "steps_run_sequential": int(sum(r.metrics.steps_run for r in sequential)),
+        # the steady MPPI iteration of one lockstep step (all B episodes) and of one single episode
+        "batched_iteration_ms": float(np.mean([r.metrics.ms_per_iter_mean for r in batched])),
+        "sequential_iteration_ms": float(np.mean([r.metrics.ms_per_iter_mean for r in sequential])),
         "outcome_agrees": f"{sum(same)}/{len(same)}",
         "successes_batched": int(sum(r.metrics.success for r in batched)),
         "successes_sequential": int(sum(r.metrics.success for r in sequential)),
