@@ -232,11 +232,14 @@ def run_episodes(
     saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     first_step = loop.restore(saved) if saved is not None else 0
     last_save = time.monotonic()
+    # Warp's CPU device steps eagerly, and concurrent eager launches from several episode threads
+    # crash Warp (a segfault in its argument packing), so there threads take turns at every step
+    eager_warp = cfg.backend.name == "warp" and not getattr(backend, "use_graph", False)
 
     try:
         for step in range(first_step, T):
             # the first step captures the graphs (exclusive); later ones only replay them
-            with CUDA_SECTIONS.exclusive() if step == first_step else CUDA_SECTIONS.shared():
+            with CUDA_SECTIONS.exclusive() if step == first_step or eager_warp else CUDA_SECTIONS.shared():
                 qpos, qvel = plant.state()
                 refs = tracker.references(qpos.cpu().numpy(), H)
                 active_t = torch.from_numpy(active).to(device)

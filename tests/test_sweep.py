@@ -189,6 +189,23 @@ def test_streams_launcher_runs_jobs_side_by_side_with_the_basic_launchers_result
     assert proc.stdout.count("skipping it") == 3
 
 
+def test_batched_paper_experiment_on_warps_cpu_device_runs_its_jobs_in_threads(tmp_path):
+    """The GPU grid's code path (Warp backend, lockstep batches, streams launcher) off CUDA: Warp's CPU
+    device steps eagerly, and its jobs in threads must take turns (concurrent eager launches crash Warp)."""
+    pytest.importorskip("warp")
+    pytest.importorskip("mujoco_warp")
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "experiment=paper_batched", "backend.device=cpu", "task=walk_straight,big_box", "num_episodes=1",
+                    *TINY, "mppi.horizon=10", f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    found = results(sweep)
+    assert len(found) == 2
+    for rows in found.values():
+        assert sorted(r["method"] for r in rows) == sorted(
+            ["Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4", "LinearInterp-w10"])
+        assert all(r["backend"] == "warp" and r["steps_run"] == 8 and r["failure_reason"] != "error" for r in rows)
+
+
 def test_streams_launcher_rejects_a_bad_job_before_running_any(tmp_path):
     sweep = tmp_path / "bad"
     proc = mppi_run("-m", "hydra/launcher=streams", "mppi.num_samples=4,0", *[a for a in TINY if not a.startswith("mppi.num_samples")], f"hydra.sweep.dir={sweep}", cwd=tmp_path)
@@ -223,7 +240,7 @@ def test_a_killed_run_continues_from_its_checkpoint(tmp_path):
 
     rerun = mppi_run(*args, f"output_dir={out}", cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
-    assert "continues from its checkpoint at control step" in rerun.stdout
+    assert rerun.stdout.count("continues from its checkpoint at control step") == 1
     assert not (out / "checkpoint.pt").exists()  # removed once results.json is written
     uninterrupted = mppi_run(*args, f"output_dir={fresh}", cwd=tmp_path)
     assert uninterrupted.returncode == 0, uninterrupted.stderr
