@@ -267,6 +267,17 @@ def test_csv_and_tables_never_contain_nan():
     assert "## Stair climbing" in text and "N = 30" in text
 
 
+def test_tables_of_a_batched_sweep_say_what_their_time_is():
+    from mppi_torch.analysis.tables import sweep_settings
+
+    df = pd.DataFrame([row(seed=i, batch_size=25) for i in range(3)])
+    settings = sweep_settings(df)
+    assert settings["batch_size"] == "25"
+    assert "Batched run: its Time is one lockstep MPPI iteration" in format_tables(summarize(df, n_boot=20), settings=settings)
+    single = pd.DataFrame([row(seed=i) for i in range(3)])
+    assert "Batched run" not in format_tables(summarize(single, n_boot=20), settings=sweep_settings(single))
+
+
 # ---------------------------------------------------------------- plots
 
 

@@ -358,7 +358,7 @@ def _summarize_group(
 def sweep_settings(df: "pd.DataFrame") -> dict[str, str]:
     """The controller settings of a sweep as display strings; several values are joined with ', '."""
     out = {}
-    for col in ("N", "H", "lambda", "backend", "weighting", "nominal_mode", "max_steps"):
+    for col in ("N", "H", "lambda", "backend", "weighting", "nominal_mode", "max_steps", "batch_size"):
         if col in df:
             values = sorted({str(v) for v in df[col].dropna().tolist()})
             out[col] = ", ".join(values) if values else "-"
@@ -439,6 +439,14 @@ def format_tables(
         "`-`: undefined.",
         "",
     ]
+    batch_sizes = [int(v) for v in (settings or {}).get("batch_size", "").split(", ") if v.isdigit()]
+    if any(b > 1 for b in batch_sizes):
+        parts += [
+            "Batched run: its Time is one lockstep MPPI iteration of all the episodes of a job together "
+            "(batch_size of them), with other jobs sharing the device; one controller's latency is "
+            "measured by `bench/bench_backends.py`.",
+            "",
+        ]
     for task in ordered(summary["task"], TASK_ORDER):
         n = summary.loc[summary["task"] == task, "n"]
         lo, hi = int(n.min()), int(n.max())
