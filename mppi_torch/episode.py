@@ -230,7 +230,10 @@ def run_episodes(
     loop = _LoopState(plant, tracker, groups, trace, steps_run, failure, active)
     fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""
     saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
-    first_step = loop.restore(saved) if saved is not None else 0
+    first_step = 0
+    if saved is not None:
+        with CUDA_SECTIONS.exclusive():  # copies onto the device: not while another thread captures
+            first_step = loop.restore(saved)
     last_save = time.monotonic()
     # Warp's CPU device steps eagerly, and concurrent eager launches from several episode threads
     # crash Warp (a segfault in its argument packing), so there threads take turns at every step
