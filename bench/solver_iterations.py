@@ -26,13 +26,15 @@ from mppi_torch.sim.models import build_model
 
 
 def rollout_niter(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray):
-    """Step N worlds H steps; solver iterations (N, H) and final qpos (N, nq).
+    """Step N worlds H steps; solver iterations (N, H), line-search cost evaluations summed over
+    a step's iterations (N, H), and final qpos (N, nq).
 
     qpos (N, nq), qvel (N, nv), ctrl (N, H, m).
     """
     data = mujoco.MjData(model)
     n, h, _ = ctrl.shape
     niter = np.zeros((n, h), dtype=np.int64)
+    neval = np.zeros((n, h), dtype=np.int64)
     final = np.zeros((n, model.nq))
     for i in range(n):
         mujoco.mj_resetData(model, data)
@@ -42,8 +44,9 @@ def rollout_niter(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray, ctr
             data.ctrl[:] = ctrl[i, t]
             mujoco.mj_step(model, data)
             niter[i, t] = int(data.solver_niter[0])
+            neval[i, t] = sum(int(data.solver[k].neval) for k in range(min(niter[i, t], len(data.solver))))
         final[i] = data.qpos
-    return niter, final
+    return niter, neval, final
 
 
 def main() -> None:
@@ -84,7 +87,7 @@ def main() -> None:
             setattr(model.opt, name, type(getattr(model.opt, name))(float(value)))
         per_state = []
         for step, qpos, qvel, ctrl in starts:
-            niter, final = rollout_niter(model, np.repeat(qpos[None], args.samples, 0), np.repeat(qvel[None], args.samples, 0), ctrl)
+            niter, neval, final = rollout_niter(model, np.repeat(qpos[None], args.samples, 0), np.repeat(qvel[None], args.samples, 0), ctrl)
             if variant == "default":
                 reference_final[step] = final
             drift = np.linalg.norm(final[:, :3] - reference_final[step][:, :3], axis=1)
@@ -94,6 +97,9 @@ def main() -> None:
                     "mean_niter": float(niter.mean()),
                     "max_over_worlds_per_step_mean": float(niter.max(axis=0).mean()),
                     "max_niter": int(niter.max()),
+                    # the line search (24 % of a GPU step) evaluates the cost this often per step
+                    "mean_linesearch_evals": float(neval.mean()),
+                    "max_over_worlds_linesearch_evals_per_step_mean": float(neval.max(axis=0).mean()),
                     "trunk_drift_m_median": float(np.median(drift)),
                     "trunk_drift_m_p95": float(np.percentile(drift, 95)),
                 }
