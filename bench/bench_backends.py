@@ -37,9 +37,8 @@ from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
-from mppi_torch.tasks.cost import LocomotionCost
-from mppi_torch.tasks.tracker import WaypointTracker
 
+from rollout_inputs import rollout_inputs
 from timing import keep_warp_logs_off_stdout, median_seconds
 
 VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
@@ -89,16 +88,9 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
     dtype = torch.float32 if backend_name == "warp" else torch.float64
     like = dict(device=device, dtype=dtype)
     sync = torch.cuda.synchronize if device == "cuda" else (lambda: None)
-    start = full_state_template(model, "home")
-    qpos0 = torch.tensor(start[1 : 1 + model.nq], **like)[None]
-    qvel0 = torch.tensor(start[1 + model.nq : 1 + model.nq + model.nv], **like)[None]
-    rng = np.random.default_rng(0)
-    controls_np = model.key("home").ctrl + 0.1 * rng.standard_normal((N, H, model.nu))
-
-    tracker = WaypointTracker(cfg.task, 1)
-    refs = tracker.references(qpos0.cpu().double().numpy(), H)
-    cost = LocomotionCost(cfg.task.cost, 1, H, **like)
-    cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
+    start = full_state_template(model, "home")  # the raw CPU rollout's initial full state
+    qpos0, qvel0, controls, cost = rollout_inputs(cfg, model, 1, N, H, like)
+    controls_np = controls[0]  # (N, H, m)
     run_cfg = dataclasses.replace(cfg, backend=dataclasses.replace(cfg.backend, device=device, dtype=str(dtype).split(".")[1]),
                                   mppi=dataclasses.replace(cfg.mppi, horizon=H, num_samples=N))
     controller = MPPIController(build_sampler(run_cfg), MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting))

@@ -19,16 +19,13 @@ import json
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-import numpy as np
 import torch
 
+from rollout_inputs import rollout_inputs
 from timing import keep_warp_logs_off_stdout, median_seconds
 
 from mppi_torch.app import compose_config
 from mppi_torch.sim.models import build_model
-from mppi_torch.sim.mujoco_cpu import full_state_template
-from mppi_torch.tasks.cost import LocomotionCost
-from mppi_torch.tasks.tracker import WaypointTracker
 
 TASKS = ("walk_straight", "stairs", "big_box")
 
@@ -42,15 +39,8 @@ class TaskRollout:
         cfg = compose_config([f"task={task}"])
         model = build_model(cfg.task.scene, cfg.task.planner_model)
         like = dict(device=device, dtype=torch.float32)
-        start = full_state_template(model, "home")
-        self.qpos0 = torch.tensor(start[1 : 1 + model.nq], **like).expand(B, -1).contiguous()
-        self.qvel0 = torch.tensor(start[1 + model.nq : 1 + model.nq + model.nv], **like).expand(B, -1).contiguous()
-        rng = np.random.default_rng(0)
-        self.controls = torch.tensor(model.key("home").ctrl + 0.1 * rng.standard_normal((B, N, H, model.nu)), **like)
-        tracker = WaypointTracker(cfg.task, B)
-        refs = tracker.references(self.qpos0.cpu().double().numpy(), H)
-        self.cost = LocomotionCost(cfg.task.cost, B, H, **like)
-        self.cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
+        self.qpos0, self.qvel0, controls, self.cost = rollout_inputs(cfg, model, B, N, H, like)
+        self.controls = torch.tensor(controls, **like)
         self.backend = WarpRolloutBackend(model, B, N, H, device=device)
         self.stream = torch.cuda.Stream(device=device) if device == "cuda" else None
         self.rollout()  # captures the graph

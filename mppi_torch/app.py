@@ -97,12 +97,13 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
     label = sampler_label(cfg.sampler) if len(specs) == 1 else f"{len(specs)} episodes"
     bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {label}", unit="step", disable=not cfg.progress)
 
-    first_call = [True]
+    first_call = True
 
     def progress(step: int, active) -> None:
-        if first_call[0] and step > 0:
+        nonlocal first_call
+        if first_call and step > 0:
             print(f"mppi-run: {output_dir} continues from its checkpoint at control step {step}")
-        first_call[0] = False
+        first_call = False
         bar.update(step + 1 - bar.n)
         if step % 25 == 0:
             bar.set_postfix(active=int(active.sum()))

@@ -61,6 +61,12 @@ def load_checkpoint(path: str | os.PathLike, fingerprint: str) -> dict[str, Any]
     return payload
 
 
+def require_shape(what: str, saved: Sequence[int], expected: Sequence[int]) -> None:
+    """Refuse a checkpointed array whose shape does not fit this batch, naming both shapes."""
+    if tuple(saved) != tuple(expected):
+        raise ValueError(f"checkpointed {what} has shape {tuple(saved)}, this batch needs {tuple(expected)}")
+
+
 def generator_states(generators: Sequence[torch.Generator]) -> list[torch.Tensor]:
     return [g.get_state() for g in generators]
 

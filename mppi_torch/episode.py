@@ -237,7 +237,7 @@ def run_episodes(
     last_save = time.monotonic()
     # Warp's CPU device steps eagerly, and concurrent eager launches from several episode threads
     # crash Warp (a segfault in its argument packing), so there threads take turns at every step
-    eager_warp = cfg.backend.name == "warp" and not getattr(backend, "use_graph", False)
+    eager_warp = cfg.backend.name == "warp" and not backend.use_graph
 
     try:
         for step in range(first_step, T):

@@ -11,6 +11,7 @@ from typing import Sequence
 
 import torch
 
+from .checkpoint import require_shape
 from .samplers import SampleBatch, Sampler
 
 WEIGHTINGS = ("softmax", "minmax")
@@ -142,8 +143,7 @@ class MPPIController:
         """Continue from `state_dict()`'s output (after `reset` with the same batch size)."""
         self._require_reset()
         nominal = state["nominal"]
-        if tuple(nominal.shape) != tuple(self.nominal.shape):
-            raise ValueError(f"checkpointed nominal has shape {tuple(nominal.shape)}, this controller {tuple(self.nominal.shape)}")
+        require_shape("nominal", nominal.shape, self.nominal.shape)
         self.nominal = nominal.to(device=self.nominal.device, dtype=self.nominal.dtype)
 
     def _require_reset(self) -> None:

@@ -233,7 +233,6 @@ def test_a_killed_run_continues_from_its_checkpoint(tmp_path):
     deadline = time.time() + 300
     while not (out / "checkpoint.pt").exists() and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    time.sleep(0.2)  # a few more steps
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert (out / "checkpoint.pt").exists() and not (out / "results.json").exists(), "kill landed too late"

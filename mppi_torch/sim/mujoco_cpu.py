@@ -12,6 +12,7 @@ import numpy as np
 import torch
 from mujoco import rollout as mj_rollout
 
+from ..checkpoint import require_shape
 from .base import StageCost
 
 FULLPHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -140,9 +141,7 @@ class CpuPlant:
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         states = state["integration_state"].numpy()
-        expected = (len(self.datas), mujoco.mj_stateSize(self.model, spec))
-        if states.shape != expected:
-            raise ValueError(f"checkpointed plant state has shape {states.shape}, this plant {expected}")
+        require_shape("plant state", states.shape, (len(self.datas), mujoco.mj_stateSize(self.model, spec)))
         bad = mujoco.mjtWarning.mjWARN_BADQACC
         for data, s, diverged in zip(self.datas, states, state["diverged"].tolist()):
             mujoco.mj_setState(self.model, data, s, spec)  # no mj_forward: the next mj_step does it

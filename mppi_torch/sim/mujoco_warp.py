@@ -32,6 +32,7 @@ import warp as wp
 
 import mujoco_warp as mjw
 
+from ..checkpoint import require_shape
 from .base import StageCost
 
 _OT = mjw.OverflowType
@@ -629,8 +630,7 @@ class WarpPlant:
         targets = {**self._views, "ctrl": self._ctrl, "xfrc_applied": self._xfrc, "diverged": self._diverged}
         for name, target in targets.items():
             value = state[name]
-            if tuple(value.shape) != tuple(target.shape):
-                raise ValueError(f"checkpointed plant {name} has shape {tuple(value.shape)}, this plant {tuple(target.shape)}")
+            require_shape(f"plant {name}", value.shape, target.shape)
             target.copy_(value.to(target.device, target.dtype))
 
     def close(self) -> None:

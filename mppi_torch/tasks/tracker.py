@@ -14,6 +14,7 @@ import math
 import numpy as np
 import torch
 
+from ..checkpoint import require_shape
 from ..config import TaskConfig
 from ..gait import GaitReference, get_gait, make_gait_table
 
@@ -71,8 +72,7 @@ class WaypointTracker:
         for name in self._STATE:
             current = getattr(self, name)
             value = state[name].numpy()
-            if value.shape != current.shape:
-                raise ValueError(f"checkpointed tracker.{name} has shape {value.shape}, this batch {current.shape}")
+            require_shape(f"tracker.{name}", value.shape, current.shape)
             setattr(self, name, value.astype(current.dtype))
 
     @property
