@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|final
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|paper_then_tests|final
 # Expects the packages unpacked into /tmp/site (bench/stage_site.sh: the 3 calls). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
@@ -9,6 +9,7 @@
 #   quick:    the shortest useful call: iteration vs raw at N = 30..16384; stream overlap; batched vs sequential
 #   paper_tests: the paper grid, and the GPU tests in a second process beside it (session 5: the
 #             two together starve each other; prefer `tests`, then `together` again and again)
+#   paper_then_tests: the paper grid, then the GPU tests alone in what DEADLINE leaves once it has ended
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
@@ -90,7 +91,12 @@ case "${1:-}" in
     [ "$left" -gt 30 ] && TESTS_TIMEOUT=$left bash "$0" tests
     save_cache
     ;;
+  paper_then_tests)  # the paper grid (continuing its checkpoints); the GPU tests alone once it has ended
+    SWEEP_TIMEOUT=$(limit "${SWEEP_TIMEOUT:-540}") EXPERIMENTS=paper_batched bash "$0" together
+    if ls runs/sweeps/paper_batched/*/checkpoint.pt >/dev/null 2>&1; then echo "paper grid not ended: tests skipped"
+    else left=$(limit 560); [ "$left" -gt 60 ] && TESTS_TIMEOUT=$left bash "$0" tests; fi
+    ;;
   paper_tests) EXPERIMENTS=paper_batched beside_tests bash "$0" together ;;  # the paper grid, 3 jobs on streams
   final) beside_tests sweep robustness_batched robustness_batched ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|final" >&2; exit 2 ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|paper_then_tests|final" >&2; exit 2 ;;
 esac
