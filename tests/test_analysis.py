@@ -388,3 +388,37 @@ def test_qualified_method_names_keep_the_paper_order():
 
     names = ["Zeta-x9", "LinearInterp-w10 (matched)", "CubicSpline-k4 (matched)", "CubicSpline-k4", "Normal"]
     assert ordered(names, METHOD_ORDER) == ["Normal", "CubicSpline-k4", "CubicSpline-k4 (matched)", "LinearInterp-w10 (matched)", "Zeta-x9"]
+
+
+def test_pooled_sweeps_count_each_backends_episodes(tmp_path: Path):
+    """The same grid on two backends: 2 + 2 episodes per cell, not the first backend's only."""
+    cpu, gpu = tmp_path / "cpu", tmp_path / "gpu"
+    write_results(cpu / "task=walk", [row(seed=0), fail(4000, seed=1)])
+    write_results(gpu / "task=walk", [row(seed=0, backend="warp", batch_size=25),
+                                      row(seed=1, backend="warp", batch_size=25)])
+    df = load_runs([cpu, gpu])
+    assert len(df) == 4
+    assert sorted(set(df["run_dir"])) == [f"{cpu.as_posix()}/task=walk", f"{gpu.as_posix()}/task=walk"]
+    (cell,) = summarize(df, n_boot=50).itertuples()
+    assert (cell.n, cell.successes) == (4, 3)
+
+    out = tmp_path / "pooled"
+    write_report([cpu, gpu], out, n_boot=50)
+    md = (out / "tables.md").read_text()
+    assert "backend = cpu, warp" in md and "Pooled backends" in md
+    assert str(cpu) in md and str(gpu) in md
+    assert "| 75 [" in md  # 3 of 4
+    comparison = (out / "paper_comparison.md").read_text()
+    assert "Pooled backends" in comparison and "Batched run" in comparison  # its "ms ours" is not one controller's
+
+
+def test_pooled_report_needs_an_out_dir(tmp_path: Path):
+    for name in ("a", "b"):
+        write_results(tmp_path / name / "run", [row()])
+    with pytest.raises(ValueError, match="out_dir"):
+        write_report([tmp_path / "a", tmp_path / "b"], n_boot=50)
+    proc = subprocess.run([*_cli(), str(tmp_path / "a"), str(tmp_path / "b")], capture_output=True, text=True)
+    assert_one_line_cli_error(proc, "mppi-report: error:", "--out")
+    proc = subprocess.run([*_cli(), str(tmp_path / "a"), str(tmp_path / "missing"), "--out", str(tmp_path / "r")],
+                          capture_output=True, text=True)
+    assert_one_line_cli_error(proc, "mppi-report: error:", "missing")

@@ -10,7 +10,7 @@ step on the authors' machine, so only the ordering of methods is comparable with
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Sequence
 
 from .tables import METHOD_ORDER, TASK_ORDER, TASK_TITLES, _ci, _fmt, _fmt_pct, _pm, ordered
 
@@ -47,12 +47,13 @@ def paper_tables() -> "pd.DataFrame":
     return pd.DataFrame(PAPER_TABLES, columns=["task", "method", "success_pct", "steps_mean", "steps_std", "ms_mean", "ms_std"])
 
 
-def format_paper_comparison(summary: "pd.DataFrame") -> str:
+def format_paper_comparison(summary: "pd.DataFrame", notes: Sequence[str] = ()) -> str:
     """Markdown: per task of ``summary`` that the paper has, the paper's row beside ours.
 
     summary: the output of :func:`~mppi_torch.analysis.summarize` (computed with ddof=0 matches
-    the paper's std; ddof=1 is the library default). Raises ValueError when the summary shares
-    no (task, method) with the paper.
+    the paper's std; ddof=1 is the library default). notes: paragraphs printed under the title
+    (e.g. :func:`~mppi_torch.analysis.tables.timing_notes`). Raises ValueError when the summary
+    shares no (task, method) with the paper.
     """
     paper = paper_tables()
     shared = summary.merge(paper[["task", "method"]], on=["task", "method"])
@@ -85,4 +86,5 @@ def format_paper_comparison(summary: "pd.DataFrame") -> str:
                 f"| {_pm(p['ms_mean'], p['ms_std'], 2)} | {_pm(o['ms_mean'], o['ms_std'], 2)} |"
             )
         sections.append("\n".join(lines))
-    return "# Our results beside the paper's Tables I-III\n\n" + "\n\n".join(sections) + "\n"
+    head = "# Our results beside the paper's Tables I-III\n\n" + "".join(f"{note}\n\n" for note in notes)
+    return head + "\n\n".join(sections) + "\n"

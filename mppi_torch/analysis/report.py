@@ -1,4 +1,7 @@
-"""``mppi-report SWEEP_DIR [--out DIR]``: tables, CSVs and figures of a sweep, in one folder.
+"""``mppi-report SWEEP_DIR [SWEEP_DIR ...] [--out DIR]``: tables, CSVs and figures of a sweep, in one folder.
+
+Several sweep dirs are pooled into one report (``--out`` is then required), e.g. the paper grid run
+on the CPU and on the Warp backend: 10 episodes per cell instead of 5.
 
 Writes into ``out_dir`` (default ``<sweep_dir>/report``):
 
@@ -22,11 +25,11 @@ from typing import Sequence
 
 from .paper_reference import format_paper_comparison
 from .plots import write_plots
-from .tables import format_tables, load_runs, summarize, sweep_settings, write_csv
+from .tables import format_tables, load_runs, summarize, sweep_settings, timing_notes, write_csv
 
 
 def write_report(
-    sweep_dir: str | os.PathLike, out_dir: str | os.PathLike | None = None, *,
+    sweep_dir: str | os.PathLike | Sequence[str | os.PathLike], out_dir: str | os.PathLike | None = None, *,
     cap: int | None = None, n_boot: int = 2000, seed: int = 0, timing: str | os.PathLike | None = None,
 ) -> dict[str, Path | list[Path]]:
     """Build the report of ``sweep_dir``; returns the paths written, keyed by kind.
@@ -34,23 +37,29 @@ def write_report(
     Keys: ``episodes``, ``summary``, ``tables`` (single paths) and ``radar``, ``tradeoff``,
     ``steps``, ``success`` (lists of figure paths). Raises FileNotFoundError / ValueError like
     :func:`load_runs`. timing: a bench_backends JSON whose clean one-controller times the
-    sample-efficiency figure shows next to the runs' own.
+    sample-efficiency figure shows next to the runs' own. Several sweep dirs pool their episodes
+    (see :func:`load_runs`); out_dir is then required.
     """
     from ..io import write_text
 
-    sweep = Path(sweep_dir)
-    out = Path(out_dir) if out_dir is not None else sweep / "report"
-    df = load_runs(sweep)
+    sweeps = [Path(sweep_dir)] if isinstance(sweep_dir, (str, os.PathLike)) else [Path(d) for d in sweep_dir]
+    if out_dir is None and len(sweeps) != 1:
+        raise ValueError(f"{len(sweeps)} sweep dirs pooled: name the report's folder with out_dir (--out)")
+    out = Path(out_dir) if out_dir is not None else sweeps[0] / "report"
+    df = load_runs(sweeps if len(sweeps) > 1 else sweeps[0])
     summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed)
+    settings = sweep_settings(df)
     out.mkdir(parents=True, exist_ok=True)
     paths: dict[str, Path | list[Path]] = {
         "episodes": write_csv(df, out / "episodes.csv"),
         "summary": write_csv(summary, out / "summary.csv"),
-        "tables": write_text(out / "tables.md", format_tables(summary, settings=sweep_settings(df), source=str(sweep))),
+        "tables": write_text(out / "tables.md", format_tables(summary, settings=settings,
+                                                        source=", ".join(str(d) for d in sweeps))),
     }
     paper_summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed, ddof=0)
     try:
-        paths["paper_comparison"] = write_text(out / "paper_comparison.md", format_paper_comparison(paper_summary))
+        comparison = format_paper_comparison(paper_summary, notes=timing_notes(settings))
+        paths["paper_comparison"] = write_text(out / "paper_comparison.md", comparison)
     except ValueError:  # none of the paper's cells in this sweep
         pass
     paths.update(write_plots(summary, out))
@@ -83,7 +92,8 @@ def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[s
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="mppi-report", description=__doc__.splitlines()[0])
-    p.add_argument("sweep_dir", help="directory holding run directories with results.json (any depth)")
+    p.add_argument("sweep_dir", nargs="+",
+                   help="directory holding run directories with results.json (any depth); several are pooled")
     p.add_argument("--out", default=None, help="output directory (default: SWEEP_DIR/report)")
     p.add_argument("--cap", type=int, default=None, help="step cap for failures (default: each row's max_steps)")
     p.add_argument("--n-boot", type=int, default=2000, help="bootstrap resamples for the CIs (default 2000)")
@@ -96,7 +106,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns (and exits with) 0, or 2 on a missing or empty sweep dir."""
     args = _parser().parse_args(argv)
     try:
-        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing)
+        sweeps = args.sweep_dir[0] if len(args.sweep_dir) == 1 else args.sweep_dir
+        paths = write_report(sweeps, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing)
     except (FileNotFoundError, ValueError) as err:
         # A user error, not a bug: one line, no traceback.
         print(f"mppi-report: error: {err}", file=sys.stderr)

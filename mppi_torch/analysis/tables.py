@@ -127,7 +127,7 @@ def _normalise_failure_reason(reason: Any, success: bool, error: str) -> str:
     return "error" if error else "unknown"
 
 
-def load_runs(sweep_dir: str | os.PathLike) -> "pd.DataFrame":
+def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd.DataFrame":
     """One tidy row per episode from every results.json under ``sweep_dir``.
 
     Columns: the keys mppi-run writes (see ``EPISODE_COLUMNS``; ``error`` is ``""`` unless the run
@@ -135,20 +135,27 @@ def load_runs(sweep_dir: str | os.PathLike) -> "pd.DataFrame":
     POSIX style). ``success`` is bool; integer columns are ``int64``, or pandas' nullable ``Int64``
     when some row lacks the value; missing floats are NaN.
 
-    Raises FileNotFoundError if ``sweep_dir`` does not exist, ValueError if it holds no rows.
+    Several sweep dirs pool their rows (e.g. the same grid on two backends: the backend is part of
+    an episode's identity, so both copies count); ``run_dir`` then starts with the dir as given.
+
+    Raises FileNotFoundError if a sweep dir does not exist, ValueError if they hold no rows.
     """
     import pandas as pd
 
-    root = Path(sweep_dir)
+    pooled = not isinstance(sweep_dir, (str, os.PathLike))
+    roots = [Path(d) for d in sweep_dir] if pooled else [Path(sweep_dir)]
+    if not roots:
+        raise ValueError("no sweep dir given")
     records: list[dict[str, Any]] = []
-    for path in find_results(root):
-        run_dir = path.parent.relative_to(root).as_posix()
-        for row in _read_rows(path):
-            rec = dict(row)
-            rec["run_dir"] = run_dir
-            records.append(rec)
+    for root in roots:
+        for path in find_results(root):
+            run_dir = path.parent.relative_to(root).as_posix()
+            for row in _read_rows(path):
+                rec = dict(row)
+                rec["run_dir"] = f"{root.as_posix()}/{run_dir}" if pooled else run_dir
+                records.append(rec)
     if not records:
-        raise ValueError(f"no results.json with episode rows under {root}")
+        raise ValueError(f"no results.json with episode rows under {', '.join(str(r) for r in roots)}")
 
     df = pd.DataFrame.from_records(records)
     for col in EPISODE_COLUMNS:
@@ -420,6 +427,20 @@ def format_table(summary: "pd.DataFrame", task: str, *, ci: bool = False, steps:
     return "\n".join(lines) + "\n"
 
 
+def timing_notes(settings: dict[str, str]) -> list[str]:
+    """What a table's Time means when it is not one controller alone (settings: :func:`sweep_settings`)."""
+    notes = []
+    if "," in settings.get("backend", ""):
+        notes.append("Pooled backends: each cell's episodes come from all of them, and its Time mixes their costs; "
+                     "read Time in each backend's own report.")
+    batch_sizes = [int(v) for v in settings.get("batch_size", "").split(", ") if v.isdigit()]
+    if any(b > 1 for b in batch_sizes):
+        notes.append("Batched run: its Time is one lockstep MPPI iteration of all the episodes of a job together "
+                     "(batch_size of them), with other jobs sharing the device; one controller's latency is "
+                     "measured by `bench/bench_backends.py`.")
+    return notes
+
+
 def format_tables(
     summary: "pd.DataFrame", *, settings: dict[str, str] | None = None, source: str | None = None, ci: bool = True
 ) -> str:
@@ -439,14 +460,8 @@ def format_tables(
         "`-`: undefined.",
         "",
     ]
-    batch_sizes = [int(v) for v in (settings or {}).get("batch_size", "").split(", ") if v.isdigit()]
-    if any(b > 1 for b in batch_sizes):
-        parts += [
-            "Batched run: its Time is one lockstep MPPI iteration of all the episodes of a job together "
-            "(batch_size of them), with other jobs sharing the device; one controller's latency is "
-            "measured by `bench/bench_backends.py`.",
-            "",
-        ]
+    for note in timing_notes(settings or {}):
+        parts += [note, ""]
     for task in ordered(summary["task"], TASK_ORDER):
         n = summary.loc[summary["task"] == task, "n"]
         lo, hi = int(n.min()), int(n.max())
