@@ -422,3 +422,11 @@ def test_pooled_report_needs_an_out_dir(tmp_path: Path):
     proc = subprocess.run([*_cli(), str(tmp_path / "a"), str(tmp_path / "missing"), "--out", str(tmp_path / "r")],
                           capture_output=True, text=True)
     assert_one_line_cli_error(proc, "mppi-report: error:", "missing")
+
+
+def test_a_sweep_over_n_is_not_set_beside_the_paper(tmp_path: Path):
+    write_results(tmp_path / "sweep" / "n16", [row(N=16)])
+    write_results(tmp_path / "sweep" / "n64", [row(N=64, seed=1)])
+    paths = write_report(tmp_path / "sweep", tmp_path / "report", n_boot=20)
+    assert "paper_comparison" not in paths and not (tmp_path / "report" / "paper_comparison.md").exists()
+    assert (tmp_path / "report" / "tables_N.md").is_file()

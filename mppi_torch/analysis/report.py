@@ -9,7 +9,7 @@ Writes into ``out_dir`` (default ``<sweep_dir>/report``):
 * ``summary.csv`` — :func:`summarize` (undefined values as empty cells);
 * ``tables.md`` — one paper-style Markdown table per task, with the sweep's settings;
 * ``paper_comparison.md`` — the paper's Tables I-III beside ours (population std, as the paper),
-  when the sweep has any of the paper's task/method cells;
+  when the sweep has any of the paper's task/method cells and sweeps no axis (N, a disturbance);
 * ``<task>_{radar,tradeoff,steps,success}.{png,svg}`` — the figures.
 
 Each file is written to a temp file and renamed, so a reader never sees a partial report file.
@@ -56,12 +56,17 @@ def write_report(
         "tables": write_text(out / "tables.md", format_tables(summary, settings=settings,
                                                         source=", ".join(str(d) for d in sweeps))),
     }
-    paper_summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed, ddof=0)
-    try:
-        comparison = format_paper_comparison(paper_summary, notes=timing_notes(settings))
-        paths["paper_comparison"] = write_text(out / "paper_comparison.md", comparison)
-    except ValueError:  # none of the paper's cells in this sweep
-        pass
+    from .axes import swept_axes
+
+    # A sweep over N or a disturbance pools unlike episodes in each cell: beside the paper's single
+    # setting that reads as a reproduction, which it is not.
+    if not swept_axes(df):
+        paper_summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed, ddof=0)
+        try:
+            comparison = format_paper_comparison(paper_summary, notes=timing_notes(settings))
+            paths["paper_comparison"] = write_text(out / "paper_comparison.md", comparison)
+        except ValueError:  # none of the paper's cells in this sweep
+            pass
     paths.update(write_plots(summary, out))
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     return paths
