@@ -81,6 +81,8 @@ case "${1:-}" in
        --variants default --repeats 3) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
     # whether the paper grid's three task jobs overlap on streams (session 5: they did not finish in 520 s)
     timeout "$(limit 120)" python bench/bench_streams.py > "$OUT/bench_streams.json" 2> "$OUT/bench_streams.err"
+    # sampling + update alone (no physics) per paper method: the paper's Linear runs at half the spline ms
+    (cd bench && timeout "$(limit 60)" python bench_samplers.py --device cuda) > "$OUT/bench_samplers.json" 2> "$OUT/bench_samplers.err"
     timeout "$(limit "${BATCHED_TIMEOUT:-180}")" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
     save_cache

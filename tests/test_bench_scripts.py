@@ -29,3 +29,18 @@ def test_streams_bench_on_warps_cpu_device():
     result = bench_json("bench_streams.py", "--batch", "2", "--samples", "2", "--horizon", "3", "--repeats", "1")
     assert set(result["alone_ms"]) == {"walk_straight", "stairs", "big_box"}
     assert all(ms > 0 for ms in result["alone_ms"].values())
+
+
+def test_samplers_bench_covers_the_paper_methods():
+    result = bench_json("bench_samplers.py", "--samples", "4", "--horizon", "12", "--repeats", "2")
+    assert [p["method"] for p in result["points"]] == ["Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4",
+                                                        "LinearInterp-w10"]
+    assert all(p["sample_update_ms"] >= p["sample_ms"] > 0 for p in result["points"])
+
+
+def test_samplers_bench_without_cuda_says_so():
+    if __import__("torch").cuda.is_available():
+        pytest.skip("this machine has CUDA")
+    proc = subprocess.run([sys.executable, "bench_samplers.py", "--device", "cuda"], cwd=BENCH, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode != 0 and "needs CUDA" in proc.stderr and "Traceback" not in proc.stderr
