@@ -9,7 +9,7 @@
 #   quick:    the shortest useful call: iteration vs raw at N = 30..16384; stream overlap; batched vs sequential
 #   paper_tests: the paper grid, and the GPU tests in a second process beside it (session 5: the
 #             two together starve each other; prefer `tests`, then `together` again and again)
-#   paper_then_tests: the paper grid, then the GPU tests alone in what DEADLINE leaves once it has ended
+#   paper_then_tests: the paper grid (or EXPERIMENTS), then the GPU tests alone in what DEADLINE leaves once it has ended
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
@@ -93,9 +93,9 @@ case "${1:-}" in
     [ "$left" -gt 30 ] && TESTS_TIMEOUT=$left bash "$0" tests
     save_cache
     ;;
-  paper_then_tests)  # the paper grid (continuing its checkpoints); the GPU tests alone once it has ended
-    SWEEP_TIMEOUT=$(limit "${SWEEP_TIMEOUT:-540}") EXPERIMENTS=paper_batched bash "$0" together
-    if ls runs/sweeps/paper_batched/*/checkpoint.pt >/dev/null 2>&1; then echo "paper grid not ended: tests skipped"
+  paper_then_tests)  # the paper grid (or EXPERIMENTS), continuing its checkpoints; the GPU tests alone once it has ended
+    SWEEP_TIMEOUT=$(limit "${SWEEP_TIMEOUT:-540}") EXPERIMENTS=${EXPERIMENTS:-paper_batched} bash "$0" together
+    if ls runs/sweeps/*/*/checkpoint.pt >/dev/null 2>&1; then echo "sweeps not ended: tests skipped"
     else left=$(limit 560); [ "$left" -gt 60 ] && TESTS_TIMEOUT=$left bash "$0" tests; fi
     ;;
   paper_tests) EXPERIMENTS=paper_batched beside_tests bash "$0" together ;;  # the paper grid, 3 jobs on streams

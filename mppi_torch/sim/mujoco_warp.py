@@ -23,7 +23,6 @@ graph), (2) tracks the peaks of those counters on the device, and (3) reads them
 from __future__ import annotations
 
 import math
-from typing import Callable
 
 import mujoco
 import numpy as np
