@@ -2,6 +2,10 @@
 
 In its own file, named to be collected after the short GPU tests, so that a device call that runs
 out of time has their results first.
+
+MuJoCo Warp on CUDA is not run-to-run deterministic (float atomics), so this closed-loop episode is
+a draw even with its fixed seed: on an H200 in session 6 it passed once (about 900 steps) and
+failed once (most likely at the 3000-step cap), docs/results/h200_session6.
 """
 
 import pytest
