@@ -46,7 +46,7 @@ def write_report(
     if out_dir is None and len(sweeps) != 1:
         raise ValueError(f"{len(sweeps)} sweep dirs pooled: name the report's folder with out_dir (--out)")
     out = Path(out_dir) if out_dir is not None else sweeps[0] / "report"
-    df = load_runs(sweeps if len(sweeps) > 1 else sweeps[0])
+    df = load_runs(sweeps)
     summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed)
     settings = sweep_settings(df)
     out.mkdir(parents=True, exist_ok=True)
@@ -111,8 +111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns (and exits with) 0, or 2 on a missing or empty sweep dir."""
     args = _parser().parse_args(argv)
     try:
-        sweeps = args.sweep_dir[0] if len(args.sweep_dir) == 1 else args.sweep_dir
-        paths = write_report(sweeps, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing)
+        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing)
     except (FileNotFoundError, ValueError) as err:
         # A user error, not a bug: one line, no traceback.
         print(f"mppi-report: error: {err}", file=sys.stderr)

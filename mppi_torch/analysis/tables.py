@@ -142,10 +142,10 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     """
     import pandas as pd
 
-    pooled = not isinstance(sweep_dir, (str, os.PathLike))
-    roots = [Path(d) for d in sweep_dir] if pooled else [Path(sweep_dir)]
+    roots = [Path(sweep_dir)] if isinstance(sweep_dir, (str, os.PathLike)) else [Path(d) for d in sweep_dir]
     if not roots:
         raise ValueError("no sweep dir given")
+    pooled = len(roots) > 1
     records: list[dict[str, Any]] = []
     for root in roots:
         for path in find_results(root):
