@@ -1,6 +1,6 @@
 # @package _global_
 # Robustness to actuation delay on a GPU: the plant executes the action chosen d control steps
-# (d x 20 ms) earlier; the planner does not know. One job per d packs the 5 methods x 5 seeds
+# (d x 10 ms) earlier; the planner does not know. One job per d packs the 5 methods x 5 seeds
 # (seeds 10-14, so its d = 0 job adds nominal episodes instead of repeating robustness_batched's).
 #   mppi-run -m experiment=robustness_delay_batched
 defaults:
