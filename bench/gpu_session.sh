@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|paper_then_tests|final
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|in_turn|paper_tests|paper_then_tests|final
 # Expects the packages unpacked into /tmp/site (bench/stage_site.sh: the 3 calls). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
@@ -10,6 +10,7 @@
 #   paper_tests: the paper grid, and the GPU tests in a second process beside it (session 5: the
 #             two together starve each other; prefer `tests`, then `together` again and again)
 #   paper_then_tests: the paper grid (or EXPERIMENTS), then the GPU tests alone in what DEADLINE leaves once it has ended
+#   in_turn:  EXPERIMENTS one after another (each one's jobs on streams) while DEADLINE allows
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
@@ -98,7 +99,14 @@ case "${1:-}" in
     if ls runs/sweeps/*/*/checkpoint.pt >/dev/null 2>&1; then echo "sweeps not ended: tests skipped"
     else left=$(limit 560); [ "$left" -gt 60 ] && TESTS_TIMEOUT=$left bash "$0" tests; fi
     ;;
+  in_turn)  # each of EXPERIMENTS on its own, one after another, until DEADLINE; a killed one resumes next call
+    for experiment in ${EXPERIMENTS:?EXPERIMENTS lists the experiments to run in turn}; do
+      left=$(limit 600); [ "$left" -gt 60 ] || { echo "no time left for $experiment"; break; }
+      SWEEP_TIMEOUT=$left EXPERIMENTS=$experiment bash "$0" together
+      cp "$OUT/together.log" "$OUT/together_$experiment.log"
+    done
+    ;;
   paper_tests) EXPERIMENTS=paper_batched beside_tests bash "$0" together ;;  # the paper grid, 3 jobs on streams
   final) beside_tests sweep robustness_batched robustness_batched ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|paper_tests|paper_then_tests|final" >&2; exit 2 ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|in_turn|paper_tests|paper_then_tests|final" >&2; exit 2 ;;
 esac
