@@ -1,0 +1,46 @@
+"""Every experiment in conf/experiment/ expands into valid, distinctly named jobs, so a typo in a
+GPU-only sweep is caught here and not on the device machine."""
+
+import pytest
+
+from mppi_torch.app import compose_config
+from mppi_torch.config import ConfigError
+from mppi_torch.experiments import experiment_jobs, experiment_names
+
+
+def test_the_study_experiments_are_all_there():
+    assert {"paper", "paper_batched", "sample_efficiency", "robustness", "robustness_batched",
+            "robustness_delay_batched", "robustness_friction_batched"} <= set(experiment_names())
+
+
+def covering_jobs(jobs):
+    """Jobs that between them use every swept value once (Hydra composes ~0.5 s a job)."""
+    seen, chosen = set(), []
+    for overrides, out in jobs:
+        if not set(overrides) <= seen:
+            seen |= set(overrides)
+            chosen.append((overrides, out))
+    return chosen
+
+
+@pytest.mark.parametrize("experiment", experiment_names())
+def test_every_swept_value_of_an_experiment_composes_and_validates(experiment):
+    jobs = experiment_jobs(experiment)
+    dirs = [out for _, out in jobs]
+    assert jobs and len(set(dirs)) == len(dirs)
+    for overrides, out in covering_jobs(jobs):
+        run = compose_config(overrides)
+        assert out.parent.name == run.sweep_name
+
+
+def test_robustness_jobs_vary_only_their_disturbance():
+    runs = [compose_config(overrides) for overrides, _ in experiment_jobs("robustness_delay_batched")]
+    assert [run.disturbance.action_delay_steps for run in runs] == [0, 8, 12, 16]
+    assert {(run.task.name, run.num_episodes, run.seed, run.disturbance.push_impulse) for run in runs} == {
+        ("walk_straight", 5, 10, 0.0)}
+    assert len(runs[0].batch_samplers) == 5
+
+
+def test_an_unknown_experiment_names_the_choices():
+    with pytest.raises(ConfigError, match=r"experiment='robustnes'.*robustness_batched"):
+        experiment_jobs("robustnes")
