@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 import statistics
 import subprocess
 import sys
@@ -13,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import assert_one_line_cli_error
+from conftest import assert_one_line_cli_error, console_command
 
 from mppi_torch.analysis import (
     format_table,
@@ -29,6 +28,8 @@ from mppi_torch.analysis import (
     write_report,
 )
 from mppi_torch.analysis.tables import to_csv_text
+
+REPORT_CLI = console_command("mppi-report", "mppi_torch.analysis.report")
 
 Z = 1.959963984540054
 
@@ -320,14 +321,9 @@ def test_write_report_files(sweep: Path):
     assert len(load_runs(sweep)) == 7
 
 
-def _cli() -> list[str]:
-    script = shutil.which("mppi-report", path=str(Path(sys.executable).parent))
-    return [script] if script else [sys.executable, "-m", "mppi_torch.analysis.report"]
-
-
 def test_cli_writes_report_and_prints_tables(sweep: Path, tmp_path: Path):
     out = tmp_path / "rep"
-    proc = subprocess.run([*_cli(), str(sweep), "--out", str(out), "--n-boot", "50"], capture_output=True, text=True)
+    proc = subprocess.run([*REPORT_CLI, str(sweep), "--out", str(out), "--n-boot", "50"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "| Method | Success (%) | Steps to Goal | Time (ms) |" in proc.stdout
     assert (out / "summary.csv").is_file() and (out / "walk_straight_radar.png").is_file()
@@ -338,7 +334,7 @@ def test_cli_bad_dir_one_line_error_exit_2(tmp_path: Path, make_empty: bool):
     target = tmp_path / "nothing_here"
     if make_empty:
         target.mkdir()
-    proc = subprocess.run([*_cli(), str(target)], capture_output=True, text=True)
+    proc = subprocess.run([*REPORT_CLI, str(target)], capture_output=True, text=True)
     assert_one_line_cli_error(proc, "mppi-report: error:", "nothing_here")
 
 
@@ -417,9 +413,9 @@ def test_pooled_report_needs_an_out_dir(tmp_path: Path):
         write_results(tmp_path / name / "run", [row()])
     with pytest.raises(ValueError, match="out_dir"):
         write_report([tmp_path / "a", tmp_path / "b"], n_boot=50)
-    proc = subprocess.run([*_cli(), str(tmp_path / "a"), str(tmp_path / "b")], capture_output=True, text=True)
+    proc = subprocess.run([*REPORT_CLI, str(tmp_path / "a"), str(tmp_path / "b")], capture_output=True, text=True)
     assert_one_line_cli_error(proc, "mppi-report: error:", "--out")
-    proc = subprocess.run([*_cli(), str(tmp_path / "a"), str(tmp_path / "missing"), "--out", str(tmp_path / "r")],
+    proc = subprocess.run([*REPORT_CLI, str(tmp_path / "a"), str(tmp_path / "missing"), "--out", str(tmp_path / "r")],
                           capture_output=True, text=True)
     assert_one_line_cli_error(proc, "mppi-report: error:", "missing")
 

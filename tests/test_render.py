@@ -1,16 +1,16 @@
 """Episode video and trajectory plot of a real (very short) mppi-run directory."""
 
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import assert_one_line_cli_error
+from conftest import assert_one_line_cli_error, console_command
 
 from mppi_torch import render
 from mppi_torch.app import compose_config, run_job
+
+RENDER_CLI = console_command("mppi-render", "mppi_torch.render")
 
 STEPS = 8
 
@@ -118,28 +118,23 @@ def test_no_gl_error_names_backends_and_install(monkeypatch):
         render.gl_context_class.cache_clear()
 
 
-def _cli() -> list[str]:
-    script = shutil.which("mppi-render", path=str(Path(sys.executable).parent))
-    return [script] if script else [sys.executable, "-m", "mppi_torch.render"]
-
-
 @pytest.mark.parametrize("make_empty", [False, True])
 def test_cli_bad_dir_one_line_error_exit_2(tmp_path, make_empty):
     target = tmp_path / "nothing_here"
     if make_empty:
         target.mkdir()
-    proc = subprocess.run([*_cli(), str(target)], capture_output=True, text=True)
+    proc = subprocess.run([*RENDER_CLI, str(target)], capture_output=True, text=True)
     assert_one_line_cli_error(proc, "mppi-render: error:", "nothing_here")
 
 
 def test_cli_unknown_episode_lists_choices(run_dir):
-    proc = subprocess.run([*_cli(), str(run_dir), "--episode", "seed9"], capture_output=True, text=True)
+    proc = subprocess.run([*RENDER_CLI, str(run_dir), "--episode", "seed9"], capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "seed9" in proc.stderr and "seed0" in proc.stderr
 
 
 def test_cli_plot_only(run_dir, tmp_path):
     out = tmp_path / "p.png"
-    proc = subprocess.run([*_cli(), str(run_dir), "--no-video", "--plot", str(out)], capture_output=True, text=True)
+    proc = subprocess.run([*RENDER_CLI, str(run_dir), "--no-video", "--plot", str(out)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert out.stat().st_size > 0

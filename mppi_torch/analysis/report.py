@@ -10,7 +10,9 @@ Writes into ``out_dir`` (default ``<sweep_dir>/report``):
 * ``tables.md`` — one paper-style Markdown table per task, with the sweep's settings;
 * ``paper_comparison.md`` — the paper's Tables I-III beside ours (population std, as the paper),
   when the sweep has any of the paper's task/method cells and sweeps no axis (N, a disturbance);
-* ``<task>_{radar,tradeoff,steps,success}.{png,svg}`` — the figures.
+* ``<task>_{radar,tradeoff,steps,success}.{png,svg}`` — the figures;
+* ``pooled.md`` / ``pooled.csv`` — with ``--pool COLUMN=V1,V2`` (repeatable): success pooled over
+  those cells, each method against the best with Fisher's exact test (:mod:`.compare`).
 
 Each file is written to a temp file and renamed, so a reader never sees a partial report file.
 """
@@ -21,8 +23,9 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
+from .compare import compare_success, format_comparison, parse_pool
 from .paper_reference import format_paper_comparison
 from .plots import write_plots
 from .tables import format_tables, load_runs, summarize, sweep_settings, timing_notes, write_csv
@@ -31,6 +34,7 @@ from .tables import format_tables, load_runs, summarize, sweep_settings, timing_
 def write_report(
     sweep_dir: str | os.PathLike | Sequence[str | os.PathLike], out_dir: str | os.PathLike | None = None, *,
     cap: int | None = None, n_boot: int = 2000, seed: int = 0, timing: str | os.PathLike | None = None,
+    pools: Sequence[Mapping[str, Sequence]] = (),
 ) -> dict[str, Path | list[Path]]:
     """Build the report of ``sweep_dir``; returns the paths written, keyed by kind.
 
@@ -38,7 +42,8 @@ def write_report(
     ``steps``, ``success`` (lists of figure paths). Raises FileNotFoundError / ValueError like
     :func:`load_runs`. timing: a bench_backends JSON whose clean one-controller times the
     sample-efficiency figure shows next to the runs' own. Several sweep dirs pool their episodes
-    (see :func:`load_runs`); out_dir is then required.
+    (see :func:`load_runs`); out_dir is then required. pools: {column: values} selections, each
+    written to ``pooled.md``/``pooled.csv`` as a method comparison (key ``pooled``).
     """
     from ..io import write_text
 
@@ -47,6 +52,7 @@ def write_report(
         raise ValueError(f"{len(sweeps)} sweep dirs pooled: name the report's folder with out_dir (--out)")
     out = Path(out_dir) if out_dir is not None else sweeps[0] / "report"
     df = load_runs(sweeps)
+    pooled = [(where, compare_success(df, where)) for where in pools]  # a bad selection fails before any file
     summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed)
     settings = sweep_settings(df)
     out.mkdir(parents=True, exist_ok=True)
@@ -69,7 +75,28 @@ def write_report(
             pass
     paths.update(write_plots(summary, out))
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
+    if pooled:
+        paths.update(_write_pooled(pooled, out))
     return paths
+
+
+def _write_pooled(pooled, out: Path) -> dict[str, Path]:
+    """pooled.md (a section per selection and task) and pooled.csv (a ``cells`` column names the selection)."""
+    import pandas as pd
+
+    from ..io import write_text
+    from .tables import TASK_ORDER, ordered
+
+    sections, frames = [], []
+    for where, comparison in pooled:
+        cells = "; ".join(f"{c}={','.join(str(v) for v in vs)}" for c, vs in where.items())
+        for task in ordered(comparison["task"], TASK_ORDER):
+            sections.append(f"## {task}, {cells}\n\n{format_comparison(comparison, task, where)}")
+        frames.append(comparison.assign(cells=cells))
+    return {
+        "pooled": write_text(out / "pooled.md", "# Methods compared over pooled cells\n\n" + "\n\n".join(sections) + "\n"),
+        "pooled_csv": write_csv(pd.concat(frames, ignore_index=True), out / "pooled.csv"),
+    }
 
 
 def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[str, Path | list[Path]]:
@@ -103,6 +130,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--cap", type=int, default=None, help="step cap for failures (default: each row's max_steps)")
     p.add_argument("--n-boot", type=int, default=2000, help="bootstrap resamples for the CIs (default 2000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
+    p.add_argument("--pool", action="append", default=[], metavar="COLUMN=V1,V2",
+                   help="compare the methods' success pooled over these cells (repeatable), e.g. push_impulse=16,24,32")
     p.add_argument("--timing", default=None, help="bench/bench_backends.py JSON: its one-controller times go on the N figure")
     return p
 
@@ -111,12 +140,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns (and exits with) 0, or 2 on a missing or empty sweep dir."""
     args = _parser().parse_args(argv)
     try:
-        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing)
+        pools = [parse_pool(spec) for spec in args.pool]
+        paths = write_report(args.sweep_dir, args.out, cap=args.cap, n_boot=args.n_boot, seed=args.seed, timing=args.timing,
+                             pools=pools)
     except (FileNotFoundError, ValueError) as err:
         # A user error, not a bug: one line, no traceback.
         print(f"mppi-report: error: {err}", file=sys.stderr)
         sys.exit(2)
     print(Path(paths["tables"]).read_text())
+    if "pooled" in paths:
+        print(Path(paths["pooled"]).read_text())
     print(f"report written to {Path(paths['tables']).parent}")
     return 0
 

@@ -1,0 +1,127 @@
+"""Which method wins, and by how much: success pooled over chosen cells, each method against the best.
+
+A robustness sweep has 5 episodes per (magnitude, method) cell, too few to rank methods cell by
+cell. Pooling the cells where a disturbance bites (pushes of 16-32 N s, say) gives 15 episodes per
+method; `compare_success` reports each method's successes with its Wilson 95 % interval and the
+two-sided Fisher exact p-value of its 2x2 table against the best method's.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Mapping, Sequence
+
+from .tables import METHOD_ORDER, TASK_ORDER, _as_bool, ordered, wilson_interval
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+COMPARISON_COLUMNS: tuple[str, ...] = (
+    "task", "method", "successes", "n", "success_pct", "success_ci_low", "success_ci_high", "best", "p_vs_best",
+)
+# Two tables as likely as the observed one are told apart only by rounding: scipy's relative slack.
+_SAME_PROBABILITY = 1.0 + 1e-7
+
+
+def fisher_exact_p(successes_a: int, n_a: int, successes_b: int, n_b: int) -> float:
+    """Two-sided Fisher exact p-value of the 2x2 table [[s_a, n_a - s_a], [s_b, n_b - s_b]].
+
+    The sum of the hypergeometric probabilities of every table with the same margins that is no
+    more likely than the observed one (scipy.stats.fisher_exact's two-sided convention).
+    """
+    for name, s, n in (("a", successes_a, n_a), ("b", successes_b, n_b)):
+        if n < 1 or not 0 <= s <= n:
+            raise ValueError(f"group {name}: successes={s} of n={n}; need n >= 1 and 0 <= successes <= n")
+    total_successes = successes_a + successes_b
+    total = n_a + n_b
+
+    def probability(k: int) -> float:  # k successes in group a, margins fixed
+        return math.comb(n_a, k) * math.comb(n_b, total_successes - k) / math.comb(total, total_successes)
+
+    observed = probability(successes_a)
+    lowest, highest = max(0, total_successes - n_b), min(n_a, total_successes)
+    p = sum(q for q in map(probability, range(lowest, highest + 1)) if q <= observed * _SAME_PROBABILITY)
+    return min(1.0, p)
+
+
+def pool_cells(df: "pd.DataFrame", where: Mapping[str, Sequence] | None = None) -> "pd.DataFrame":
+    """The episodes whose column values lie in ``where`` ({column: values}); all of them if None.
+
+    Raises ValueError naming the column and the values found when a column is missing or a value
+    matches no episode, so a typo never pools nothing silently.
+    """
+    if not where:
+        return df
+    import pandas as pd
+
+    keep = None
+    for column, values in where.items():
+        if column not in df.columns:
+            raise ValueError(f"no column {column!r} in the results; columns: {sorted(df.columns)}")
+        series = df[column]
+        found = sorted(series.dropna().unique().tolist())
+        if pd.api.types.is_numeric_dtype(series):
+            try:
+                wanted = [float(v) for v in values]
+            except (TypeError, ValueError):
+                raise ValueError(f"{column}={list(values)}: not numbers; values found: {found}") from None
+            series = series.astype(float)
+        else:
+            wanted = [str(v) for v in values]
+            series = series.astype(str)
+        missing = [v for v in wanted if not (series == v).any()]
+        if missing:
+            raise ValueError(f"{column}={missing} matches no episode; values found: {found}")
+        mask = series.isin(wanted)
+        keep = mask if keep is None else keep & mask
+    return df[keep]
+
+
+def compare_success(df: "pd.DataFrame", where: Mapping[str, Sequence] | None = None) -> "pd.DataFrame":
+    """Per task: each method's pooled success, best first, and Fisher's p against the best.
+
+    Returns one row per (task, method) with COMPARISON_COLUMNS (percentages in 0-100). The best
+    method has the highest success rate; ties go to more episodes, then the paper's method order.
+    ``p_vs_best`` is NaN on the best method's own row.
+    """
+    import pandas as pd
+
+    cells = pool_cells(df, where)
+    rows = []
+    for task in ordered(cells["task"], TASK_ORDER):
+        dt = cells[cells["task"] == task]
+        counts = []
+        for rank, method in enumerate(ordered(dt["method"], METHOD_ORDER)):
+            success = _as_bool(dt[dt["method"] == method]["success"])
+            counts.append((method, int(success.sum()), len(success), rank))
+        counts.sort(key=lambda c: (-c[1] / c[2], -c[2], c[3]))
+        best, best_k, best_n, _ = counts[0]
+        for method, k, n, _ in counts:
+            low, high = wilson_interval(k, n)
+            rows.append({
+                "task": task, "method": method, "successes": k, "n": n, "success_pct": 100.0 * k / n,
+                "success_ci_low": 100.0 * low, "success_ci_high": 100.0 * high, "best": best,
+                "p_vs_best": math.nan if method == best else fisher_exact_p(best_k, best_n, k, n),
+            })
+    return pd.DataFrame(rows, columns=list(COMPARISON_COLUMNS))
+
+
+def format_comparison(comparison: "pd.DataFrame", task: str, where: Mapping[str, Sequence] | None = None) -> str:
+    """Markdown table of `compare_success` for one task, with the pooled cells in its heading line."""
+    rows = comparison[comparison["task"] == task]
+    cells = "; ".join(f"{c} in {{{', '.join(str(v) for v in vs)}}}" for c, vs in (where or {}).items()) or "all episodes"
+    lines = [f"Pooled over {cells}; p: two-sided Fisher exact test against {rows['best'].iloc[0]}.", "",
+             "| Method | successes | success [95% Wilson CI] | p vs best |", "| --- | ---: | ---: | ---: |"]
+    for r in rows.itertuples():
+        p = "-" if math.isnan(r.p_vs_best) else f"{r.p_vs_best:.3f}"
+        lines.append(f"| {r.method} | {r.successes}/{r.n} | {r.success_pct:.0f}% [{r.success_ci_low:.0f}, "
+                     f"{r.success_ci_high:.0f}] | {p} |")
+    return "\n".join(lines)
+
+
+def parse_pool(spec: str) -> dict[str, list[str]]:
+    """``"push_impulse=16,24,32"`` -> {"push_impulse": ["16", "24", "32"]} (values cast in pool_cells)."""
+    column, sep, values = spec.partition("=")
+    if not sep or not column.strip() or not values.strip():
+        raise ValueError(f"--pool {spec!r}: expected COLUMN=V1,V2,... (e.g. push_impulse=16,24,32)")
+    return {column.strip(): [v.strip() for v in values.split(",") if v.strip()]}
