@@ -14,7 +14,6 @@ from __future__ import annotations
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 from mppi_torch.app import compose_config, execute
 from mppi_torch.config import ConfigError
