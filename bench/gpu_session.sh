@@ -11,6 +11,7 @@
 #             two together starve each other; prefer `tests`, then `together` again and again)
 #   paper_then_tests: the paper grid (or EXPERIMENTS), then the GPU tests alone in what DEADLINE leaves once it has ended
 #   in_turn:  EXPERIMENTS one after another (each one's jobs on streams) while DEADLINE allows
+#   (EXTRA: overrides added to every job of together/in_turn, e.g. EXTRA="seed=10 disturbance.friction_scale=0.05,0.1")
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
@@ -72,7 +73,7 @@ case "${1:-}" in
   together)
     start=$(date +%s)
     timeout "${SWEEP_TIMEOUT:-560}" python bench/run_experiments_together.py ${EXPERIMENTS:-paper_batched sample_efficiency_batched} \
-      -- save_trace=false progress=false checkpoint_every_s="$CHECKPOINT_S" > "$OUT/together.log" 2>&1
+      -- ${EXTRA:-} save_trace=false progress=false checkpoint_every_s="$CHECKPOINT_S" > "$OUT/together.log" 2>&1
     echo "wall_s $(( $(date +%s) - start ))" | tee -a "$OUT/together.log"
     ls -la runs/sweeps/*/*/checkpoint.pt >> "$OUT/together.log" 2>/dev/null  # what the next call continues
     tar czf "$OUT/sweeps.tgz" --exclude=checkpoint.pt runs/sweeps

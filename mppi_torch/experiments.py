@@ -21,22 +21,50 @@ def experiment_names() -> list[str]:
     return sorted(path.stem for path in (CONF_DIR / "experiment").glob("*.yaml"))
 
 
+def _split_sweeps(extra: Sequence[str]) -> tuple[list[str], dict[str, list[str]]]:
+    """`extra` as (plain overrides, {key: values} of the sweeping ones, e.g. `seed=10,11`)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(list(extra))
+    except HydraException as err:
+        raise ConfigError(f"bad override in {list(extra)}: {err}") from None
+    plain, sweeps = [], {}
+    for override in parsed:
+        if not override.is_sweep_override():
+            plain.append(override.input_line)
+            continue
+        try:
+            sweeps[override.get_key_element()] = list(override.sweep_string_iterator())
+        except HydraException:  # glob() needs Hydra's config loader
+            raise ConfigError(f"sweep override {override.input_line!r}: only comma lists and range() can be "
+                              "expanded here") from None
+    return plain, sweeps
+
+
 def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[list[str], Path]]:
     """(overrides, output dir) of each job of the experiment's sweep (the Cartesian product of its
-    `hydra.sweeper.params`), with `extra` overrides added to every job."""
+    `hydra.sweeper.params`), with `extra` overrides added to every job.
+
+    A sweeping override in `extra` (`disturbance.friction_scale=0.05,0.1`) replaces the experiment's
+    sweep of that key or adds one, as on `mppi-run -m`'s command line.
+    """
     from hydra import compose, initialize_config_dir
 
     if experiment not in experiment_names():
         raise ConfigError(f"experiment={experiment!r} is not in conf/experiment/; choose from {experiment_names()}")
+    plain, sweeps = _split_sweeps(extra)
     register_schemas()  # the composed config's defaults name the typed schema
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        cfg = compose("config", overrides=[f"experiment={experiment}", *extra], return_hydra_config=True)
-    params = OmegaConf.to_container(cfg.hydra.sweeper.params)
+        cfg = compose("config", overrides=[f"experiment={experiment}", *plain], return_hydra_config=True)
+    params = {key: str(values).split(",") for key, values in OmegaConf.to_container(cfg.hydra.sweeper.params).items()}
+    params.update(sweeps)
     excluded = set(cfg.hydra.job.config.override_dirname.exclude_keys)
     sweep_dir = Path(str(cfg.hydra.sweep.dir))
     jobs = []
-    for values in itertools.product(*(str(params[key]).split(",") for key in params)):
-        overrides = [*extra, *(f"{key}={value}" for key, value in zip(params, values))]
+    for values in itertools.product(*params.values()):
+        overrides = [*plain, *(f"{key}={value}" for key, value in zip(params, values))]
         # Hydra's override_dirname: the sorted overrides whose keys change what a run computes
         name = ",".join(sorted(o for o in overrides if o.split("=")[0] not in excluded))
         jobs.append(([f"experiment={experiment}", *overrides], sweep_dir / name))

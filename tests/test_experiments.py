@@ -44,3 +44,20 @@ def test_robustness_jobs_vary_only_their_disturbance():
 def test_an_unknown_experiment_names_the_choices():
     with pytest.raises(ConfigError, match=r"experiment='robustnes'.*robustness_batched"):
         experiment_jobs("robustnes")
+
+
+def test_a_sweep_on_the_command_line_replaces_or_adds_one():
+    jobs = experiment_jobs("robustness_friction_batched", ["disturbance.friction_scale=0.05,0.1", "seed=10,15"])
+    names = sorted(out.name for _, out in jobs)
+    assert names == [f"disturbance.friction_scale={s},seed={seed},task=walk_straight"
+                     for s in ("0.05", "0.1") for seed in (10, 15)]
+    runs = [compose_config(overrides) for overrides, _ in jobs]
+    assert sorted((run.disturbance.friction_scale, run.seed) for run in runs) == [
+        (0.05, 10), (0.05, 15), (0.1, 10), (0.1, 15)]
+
+
+@pytest.mark.parametrize("override, needle", [("task=glob(w*)", "only comma lists and range()"),
+                                              ("seed=[1,", "bad override")])
+def test_an_unusable_override_is_a_config_error(override, needle):
+    with pytest.raises(ConfigError, match=needle):
+        experiment_jobs("robustness_batched", [override])
