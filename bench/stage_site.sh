@@ -6,12 +6,15 @@
 # ../shared/device/stage-wheels ships the wheels themselves: 165 MB in 56 MiB chunks, which leaves a
 # call under the device tool's 64 MiB only while this repo stays under ~8 MB, and no room for the kernel
 # cache beside the last chunk. Unpacked and xz-compressed
-# (warp's examples and tests left out) the same packages are 111 MB, so 3 chunks of 37 MB fit, and the
-# third still has room for the kernel cache (.warpcache/, 10 MB). Calls on the device machine:
+# (warp's examples and tests left out) the same packages are 111 MB, so 3 chunks of 37 MB fit. The
+# kernel cache (.warpcache/, 10 MB) no longer fits beside a chunk since the tracked tree passed 17 MB
+# (session 8: 20 MB), so it travels in a call of its own. Calls on the device machine, back to back:
+#   0: carry [".warpcache"]  mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
 #   1: carry [".whl1"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/
 #   2: carry [".whl2"]  cp .whl2/* /tmp/stage/
-#   3: carry [".whl3", ".warpcache"]  cp .whl3/* /tmp/stage/ && mkdir -p /tmp/site &&
-#      cat /tmp/stage/sx0* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:$PWD && ...
+#   3: carry [".whl3"]  cp .whl3/* /tmp/stage/ && mkdir -p /tmp/site &&
+#      cat /tmp/stage/sx0* | xz -dc -T0 | tar xf - -C /tmp/site &&
+#      export PYTHONPATH=/tmp/site:$PWD WARP_CACHE_RESTORED=1 && ...
 set -euo pipefail
 cd "$(git rev-parse --show-toplevel)"
 work=${TMPDIR:-/tmp}/stage-site
