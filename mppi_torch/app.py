@@ -52,6 +52,12 @@ def episode_specs(cfg: RunConfig) -> list:
     return [EpisodeSpec(cfg.seed + i, sampler) for sampler in samplers for i in range(cfg.num_episodes)]
 
 
+def contact_solref_label(solref) -> str:
+    """The plant's contact solref as a table value: "0.04,1" (timeconst, dampratio), or "model" when
+    the plant keeps the model's own."""
+    return ",".join(f"{float(v):g}" for v in solref) if solref else "model"
+
+
 def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: int) -> dict:
     """The identifying columns of one episode's row."""
     return {
@@ -74,6 +80,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "friction_scale": cfg.disturbance.friction_scale,
         "payload_mass": cfg.disturbance.payload_mass,
         "action_delay_steps": cfg.disturbance.action_delay_steps,
+        "contact_solref": contact_solref_label(cfg.disturbance.contact_solref),
         "batch_size": batch_size,
     }
 

@@ -354,6 +354,16 @@ def test_load_runs_counts_a_repeated_episode_once(tmp_path):
     assert any("repeated episode" in str(w.message) for w in caught)
 
 
+def test_episodes_that_differ_only_in_the_plant_solref_are_both_kept(tmp_path):
+    from mppi_torch.analysis.axes import swept_axes
+
+    for solref in ("model", "0.04,1"):
+        write_results(tmp_path / f"solref={solref}", [row(contact_solref=solref)])
+    df = load_runs(tmp_path)
+    assert sorted(df["contact_solref"]) == ["0.04,1", "model"]
+    assert swept_axes(df) == ["contact_solref"]
+
+
 def test_paper_comparison_puts_paper_rows_beside_ours():
     from mppi_torch.analysis.paper_reference import format_paper_comparison, paper_tables
 

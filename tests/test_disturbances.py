@@ -13,7 +13,8 @@ from mppi_torch.config import ModelConfig
 
 
 def test_model_disturbances_change_the_plant_and_not_the_planner():
-    cfg = compose_config(["disturbance.friction_scale=0.5", "disturbance.payload_mass=2.0", "backend.nthread=1"])
+    cfg = compose_config(["disturbance.friction_scale=0.5", "disturbance.payload_mass=2.0",
+                          "disturbance.contact_solref=[0.04,1.0]", "backend.nthread=1"])
     clean = compose_config(["backend.nthread=1"])
     backend, plant = build_backend(cfg, 1)
     ref_backend, ref_plant = build_backend(clean, 1)
@@ -23,9 +24,19 @@ def test_model_disturbances_change_the_plant_and_not_the_planner():
         trunk = plant.model.body("trunk").id
         np.testing.assert_allclose(plant.model.geom_friction[:, 0], 0.5 * ref_plant.model.geom_friction[:, 0])
         assert plant.model.body_mass[trunk] == pytest.approx(ref_plant.model.body_mass[trunk] + 2.0)
+        np.testing.assert_array_equal(backend.model.geom_solref, ref_backend.model.geom_solref)
+        np.testing.assert_allclose(plant.model.geom_solref, np.tile([0.04, 1.0], (plant.model.ngeom, 1)))
     finally:
         backend.close()
         ref_backend.close()
+
+
+def test_the_result_row_names_the_plant_solref():
+    from mppi_torch.app import result_row
+
+    for overrides, label in (([], "model"), (["disturbance.contact_solref=[0.04,1.0]"], "0.04,1")):
+        cfg = compose_config(overrides)
+        assert result_row(cfg, cfg.sampler, 0, 1)["contact_solref"] == label
 
 
 def standing_plant(dist, seeds=(0,)):

@@ -187,6 +187,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 EPISODE_IDENTITY = (
     "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "max_steps",
     "plant_cone", "plant_timestep", "push_impulse", "friction_scale", "payload_mass", "action_delay_steps",
+    "contact_solref",
 )
 
 
