@@ -47,4 +47,6 @@ def test_notebook_executes_without_errors(tmp_path: Path, monkeypatch: pytest.Mo
     text = json.dumps([c.get("outputs", []) for c in nb.cells])
     assert "| Method | Success (%) | Steps to Goal | Time (ms) |" in text
     assert "image/png" in text
+    # the comparison cell: k4 2/2 first, Normal 1/2 against it (Fisher p = 1 for so few episodes)
+    assert "| CubicSpline-k4 | 2/2 |" in text and "| Normal | 1/2 | 50% [9, 91] | 1.000 |" in text
     assert (out / "tables.md").is_file() and (out / "walk_straight_radar.png").is_file()

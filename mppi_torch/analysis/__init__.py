@@ -4,6 +4,7 @@ Importing this package has no side effects: matplotlib is imported only when a p
 pandas only when a table is built.
 """
 
+from .compare import compare_success, fisher_exact_p, format_comparison
 from .plots import radar_plot, steps_bar, success_bar, tradeoff_plot, write_plots
 from .report import write_report
 from .tables import (
@@ -24,6 +25,9 @@ __all__ = [
     "METHOD_ORDER",
     "TASK_ORDER",
     "bootstrap_mean_ci",
+    "compare_success",
+    "fisher_exact_p",
+    "format_comparison",
     "format_table",
     "format_tables",
     "load_runs",
