@@ -14,7 +14,7 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import ConfigError, RunConfig, SamplerConfig, register_schemas, validate_run_config
+from .config import ConfigError, RunConfig, SamplerConfig, contact_solref_label, register_schemas, validate_run_config
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
@@ -50,12 +50,6 @@ def episode_specs(cfg: RunConfig) -> list:
 
     samplers = list(cfg.batch_samplers) or [cfg.sampler]
     return [EpisodeSpec(cfg.seed + i, sampler) for sampler in samplers for i in range(cfg.num_episodes)]
-
-
-def contact_solref_label(solref) -> str:
-    """The plant's contact solref as a table value: "0.04,1" (timeconst, dampratio), or "model" when
-    the plant keeps the model's own."""
-    return ",".join(f"{float(v):g}" for v in solref) if solref else "model"
 
 
 def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: int) -> dict:

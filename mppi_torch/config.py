@@ -22,6 +22,12 @@ class ConfigError(ValueError):
     """A configuration value is out of range; the message names it and the valid choices."""
 
 
+def contact_solref_label(solref) -> str:
+    """The plant's contact solref as a result-table value: "0.04,1" (timeconst, dampratio), or
+    "model" when the plant keeps the model's own."""
+    return ",".join(f"{float(v):g}" for v in solref) if solref else "model"
+
+
 @dataclass
 class WaypointConfig:
     position: List[float] = MISSING  # world (x, y, z) goal for the trunk

@@ -364,6 +364,19 @@ def test_episodes_that_differ_only_in_the_plant_solref_are_both_kept(tmp_path):
     assert swept_axes(df) == ["contact_solref"]
 
 
+def test_results_older_than_the_solref_column_take_it_from_their_config(tmp_path):
+    old = row()
+    old.pop("contact_solref", None)
+    write_results(tmp_path / "nominal", [old])
+    (tmp_path / "nominal" / "config.yaml").write_text("disturbance:\n  push_impulse: 0.0\n  contact_solref: null\n")
+    write_results(tmp_path / "soft", [old])
+    (tmp_path / "soft" / "config.yaml").write_text("disturbance:\n  contact_solref: [0.04, 1.0]\n")
+    write_results(tmp_path / "no_config", [old])
+    df = load_runs(tmp_path).set_index("run_dir")
+    assert df.loc["nominal", "contact_solref"] == "model" and df.loc["soft", "contact_solref"] == "0.04,1"
+    assert pd.isna(df.loc["no_config", "contact_solref"])
+
+
 def test_paper_comparison_puts_paper_rows_beside_ours():
     from mppi_torch.analysis.paper_reference import format_paper_comparison, paper_tables
 

@@ -110,7 +110,27 @@ def _read_rows(path: Path) -> list[dict[str, Any]]:
     rows = [row for row in payload if isinstance(row, dict)]
     if len(rows) != len(payload):
         warnings.warn(f"{path}: ignored {len(payload) - len(rows)} entries that are not row objects", stacklevel=3)
+    if any("contact_solref" not in row for row in rows):
+        solref = _contact_solref_from_config(path.parent / "config.yaml")
+        if solref is not None:
+            rows = [{"contact_solref": solref, **row} for row in rows]
     return rows
+
+
+def _contact_solref_from_config(path: Path) -> str | None:
+    """Results written before rows named the plant's solref: read it from the run's config.yaml."""
+    if not path.is_file():
+        return None
+    import yaml
+
+    from ..config import contact_solref_label
+
+    try:
+        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # the C parser, where PyYAML has it
+        disturbance = (yaml.load(path.read_text(), Loader=loader) or {}).get("disturbance") or {}
+    except (OSError, yaml.YAMLError):
+        return None
+    return contact_solref_label(disturbance.get("contact_solref"))
 
 
 def _as_bool(values: Iterable[Any]) -> np.ndarray:
