@@ -23,9 +23,9 @@ class ConfigError(ValueError):
 
 
 def contact_solref_label(solref) -> str:
-    """The plant's contact solref as a result-table value: "0.04,1" (timeconst, dampratio), or
-    "model" when the plant keeps the model's own."""
-    return ",".join(f"{float(v):g}" for v in solref) if solref else "model"
+    """The plant's contact solref as a result-table value: "0.04/1" (timeconst/dampratio), or
+    "model" when the plant keeps the model's own. No comma, so `mppi-report --pool` can name it."""
+    return "/".join(f"{float(v):g}" for v in solref) if solref else "model"
 
 
 @dataclass

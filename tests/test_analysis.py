@@ -357,10 +357,10 @@ def test_load_runs_counts_a_repeated_episode_once(tmp_path):
 def test_episodes_that_differ_only_in_the_plant_solref_are_both_kept(tmp_path):
     from mppi_torch.analysis.axes import swept_axes
 
-    for solref in ("model", "0.04,1"):
+    for solref in ("model", "0.04/1"):
         write_results(tmp_path / f"solref={solref}", [row(contact_solref=solref)])
     df = load_runs(tmp_path)
-    assert sorted(df["contact_solref"]) == ["0.04,1", "model"]
+    assert sorted(df["contact_solref"]) == ["0.04/1", "model"]
     assert swept_axes(df) == ["contact_solref"]
 
 
@@ -373,7 +373,7 @@ def test_results_older_than_the_solref_column_take_it_from_their_config(tmp_path
     (tmp_path / "soft" / "config.yaml").write_text("disturbance:\n  contact_solref: [0.04, 1.0]\n")
     write_results(tmp_path / "no_config", [old])
     df = load_runs(tmp_path).set_index("run_dir")
-    assert df.loc["nominal", "contact_solref"] == "model" and df.loc["soft", "contact_solref"] == "0.04,1"
+    assert df.loc["nominal", "contact_solref"] == "model" and df.loc["soft", "contact_solref"] == "0.04/1"
     assert pd.isna(df.loc["no_config", "contact_solref"])
 
 

@@ -34,7 +34,7 @@ def test_model_disturbances_change_the_plant_and_not_the_planner():
 def test_the_result_row_names_the_plant_solref():
     from mppi_torch.app import result_row
 
-    for overrides, label in (([], "model"), (["disturbance.contact_solref=[0.04,1.0]"], "0.04,1")):
+    for overrides, label in (([], "model"), (["disturbance.contact_solref=[0.04,1.0]"], "0.04/1")):
         cfg = compose_config(overrides)
         assert result_row(cfg, cfg.sampler, 0, 1)["contact_solref"] == label
 

@@ -28,7 +28,7 @@ AXES = {
     "action_delay_steps": "action delay (control steps)",
     "plant_cone": "plant friction cone",
     "plant_timestep": "plant timestep (s)",
-    "contact_solref": "plant contact solref (timeconst, dampratio)",
+    "contact_solref": "plant contact solref (timeconst/dampratio)",
 }
 SMOOTHNESS = {
     "action_rate": "action rate (rad/step)",
