@@ -21,26 +21,28 @@ def experiment_names() -> list[str]:
     return sorted(path.stem for path in (CONF_DIR / "experiment").glob("*.yaml"))
 
 
-def _split_sweeps(extra: Sequence[str]) -> tuple[list[str], dict[str, list[str]]]:
-    """`extra` as (plain overrides, {key: values} of the sweeping ones, e.g. `seed=10,11`)."""
+def _parsed(overrides: Sequence[str]) -> list:
+    """Hydra's parse of `key=value` overrides; a syntax error is a ConfigError."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
 
     try:
-        parsed = OverridesParser.create().parse_overrides(list(extra))
+        return OverridesParser.create().parse_overrides(list(overrides))
     except HydraException as err:
-        raise ConfigError(f"bad override in {list(extra)}: {err}") from None
-    plain, sweeps = [], {}
-    for override in parsed:
-        if not override.is_sweep_override():
-            plain.append(override.input_line)
-            continue
-        try:
-            sweeps[override.get_key_element()] = list(override.sweep_string_iterator())
-        except HydraException:  # glob() needs Hydra's config loader
-            raise ConfigError(f"sweep override {override.input_line!r}: only comma lists and range() can be "
-                              "expanded here") from None
-    return plain, sweeps
+        raise ConfigError(f"bad override in {list(overrides)}: {str(err).splitlines()[0]}") from None
+
+
+def _choices(override) -> list[str]:
+    """The values an override takes: one, or each of a sweep's (`0,8,16`, `range(0,3)`)."""
+    from hydra.errors import HydraException
+
+    if not override.is_sweep_override():
+        return [override.get_value_element_as_str()]
+    try:
+        return list(override.sweep_string_iterator())
+    except HydraException:  # glob() needs Hydra's config loader
+        raise ConfigError(f"sweep override {override.input_line!r}: only comma lists and range() can be "
+                          "expanded here") from None
 
 
 def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[list[str], Path]]:
@@ -54,12 +56,15 @@ def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[li
 
     if experiment not in experiment_names():
         raise ConfigError(f"experiment={experiment!r} is not in conf/experiment/; choose from {experiment_names()}")
-    plain, sweeps = _split_sweeps(extra)
+    extra_parsed = _parsed(extra)
+    plain = [o.input_line for o in extra_parsed if not o.is_sweep_override()]
     register_schemas()  # the composed config's defaults name the typed schema
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("config", overrides=[f"experiment={experiment}", *plain], return_hydra_config=True)
-    params = {key: str(values).split(",") for key, values in OmegaConf.to_container(cfg.hydra.sweeper.params).items()}
-    params.update(sweeps)
+    # the experiment's sweep, then the command line's: both read as Hydra reads them
+    swept = [f"{key}={value}" for key, value in OmegaConf.to_container(cfg.hydra.sweeper.params).items()]
+    params = {o.get_key_element(): _choices(o) for o in _parsed(swept)}
+    params.update({o.get_key_element(): _choices(o) for o in extra_parsed if o.is_sweep_override()})
     excluded = set(cfg.hydra.job.config.override_dirname.exclude_keys)
     sweep_dir = Path(str(cfg.hydra.sweep.dir))
     jobs = []
