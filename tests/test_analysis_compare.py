@@ -12,7 +12,8 @@ import pytest
 from conftest import assert_one_line_cli_error, console_command
 
 from mppi_torch.analysis import wilson_interval, write_report
-from mppi_torch.analysis.compare import compare_success, fisher_exact_p, format_comparison, parse_pool, pool_cells
+from mppi_torch.analysis.compare import (compare_success, fisher_exact_p, format_comparison, parse_pool, pool_cells,
+                                         pooled_cells_label)
 
 REPORT_CLI = console_command("mppi-report", "mppi_torch.analysis.report")
 
@@ -92,6 +93,13 @@ def test_markdown_names_the_cells_and_the_test():
     assert "Pooled over push_impulse in {16}" in md and "Fisher exact test against CubicSpline-k4" in md
     assert "| CubicSpline-k4 | 3/4 | 75% [30, 95] | - |" in md
     assert "| LinearInterp-w10 | 1/4 | 25% [5, 70] | 0.486 |" in md
+
+
+def test_a_task_only_selection_is_named_by_its_task_alone():
+    where = {"task": ["walk_straight"]}
+    md = format_comparison(compare_success(episodes(), where), "walk_straight", where)
+    assert md.startswith("Pooled over all episodes of the task; p: two-sided Fisher exact test")
+    assert pooled_cells_label({"task": ["walk_straight"], "push_impulse": [16, 24]}) == "push_impulse=16,24"
 
 
 def write_sweep(root: Path) -> Path:

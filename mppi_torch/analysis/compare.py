@@ -109,7 +109,7 @@ def compare_success(df: "pd.DataFrame", where: Mapping[str, Sequence] | None = N
 def format_comparison(comparison: "pd.DataFrame", task: str, where: Mapping[str, Sequence] | None = None) -> str:
     """Markdown table of `compare_success` for one task, with the pooled cells in its heading line."""
     rows = comparison[comparison["task"] == task]
-    cells = "; ".join(f"{c} in {{{', '.join(str(v) for v in vs)}}}" for c, vs in (where or {}).items()) or "all episodes"
+    cells = pooled_cells_label(where, "{c} in {{{vs}}}", "; ", ", ") or "all episodes of the task"
     lines = [f"Pooled over {cells}; p: two-sided Fisher exact test against {rows['best'].iloc[0]}.", "",
              "| Method | successes | success [95% Wilson CI] | p vs best |", "| --- | ---: | ---: | ---: |"]
     for r in rows.itertuples():
@@ -117,6 +117,17 @@ def format_comparison(comparison: "pd.DataFrame", task: str, where: Mapping[str,
         lines.append(f"| {r.method} | {r.successes}/{r.n} | {r.success_pct:.0f}% [{r.success_ci_low:.0f}, "
                      f"{r.success_ci_high:.0f}] | {p} |")
     return "\n".join(lines)
+
+
+def pooled_cells_label(where: Mapping[str, Sequence] | None, item: str = "{c}={vs}", sep: str = "; ",
+                       value_sep: str = ",") -> str:
+    """The selection as text, e.g. ``"push_impulse=16,24,32"``; "" when it selects nothing but tasks.
+
+    ``task`` is left out: a comparison is always made within one task, so selecting tasks only
+    says which sections exist.
+    """
+    return sep.join(item.format(c=c, vs=value_sep.join(str(v) for v in vs))
+                    for c, vs in (where or {}).items() if c != "task")
 
 
 def parse_pool(spec: str) -> dict[str, list[str]]:

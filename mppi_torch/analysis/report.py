@@ -25,7 +25,7 @@ import sys
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from .compare import compare_success, format_comparison, parse_pool
+from .compare import compare_success, format_comparison, parse_pool, pooled_cells_label
 from .paper_reference import format_paper_comparison
 from .plots import write_plots
 from .tables import format_tables, load_runs, summarize, sweep_settings, timing_notes, write_csv
@@ -89,10 +89,11 @@ def _write_pooled(pooled, out: Path) -> dict[str, Path]:
 
     sections, frames = [], []
     for where, comparison in pooled:
-        cells = "; ".join(f"{c}={','.join(str(v) for v in vs)}" for c, vs in where.items())
+        cells = pooled_cells_label(where)
         for task in ordered(comparison["task"], TASK_ORDER):
-            sections.append(f"## {task}, {cells}\n\n{format_comparison(comparison, task, where)}")
-        frames.append(comparison.assign(cells=cells))
+            heading = f"{task}, {cells}" if cells else task
+            sections.append(f"## {heading}\n\n{format_comparison(comparison, task, where)}")
+        frames.append(comparison.assign(cells=cells or "all"))
     return {
         "pooled": write_text(out / "pooled.md", "# Methods compared over pooled cells\n\n" + "\n\n".join(sections) + "\n"),
         "pooled_csv": write_csv(pd.concat(frames, ignore_index=True), out / "pooled.csv"),
