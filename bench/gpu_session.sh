@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|first|in_turn|paper_tests|paper_then_tests|final
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final
 # Expects the packages unpacked into /tmp/site (bench/stage_site.sh: the 3 calls). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
 #             (EXPERIMENTS="paper_batched sample_efficiency_batched robustness_batched" for all three)
-#   quick:    the shortest useful call: iteration vs raw at N = 30..16384; stream overlap; batched vs sequential
+#   quick:    the shortest useful call: iteration vs raw at N = 30..16384; stream overlap; batched vs sequential;
+#             then cpu_bench (the CPU backend at the same N on this machine's cores)
 #   paper_tests: the paper grid, and the GPU tests in a second process beside it (session 5: the
 #             two together starve each other; prefer `tests`, then `together` again and again)
 #   paper_then_tests: the paper grid (or EXPERIMENTS), then the GPU tests alone in what DEADLINE leaves once it has ended
@@ -87,7 +88,12 @@ case "${1:-}" in
     (cd bench && timeout "$(limit 60)" python bench_samplers.py --device cuda) > "$OUT/bench_samplers.json" 2> "$OUT/bench_samplers.err"
     timeout "$(limit "${BATCHED_TIMEOUT:-180}")" python bench/bench_batched_episodes.py --backend warp --task stairs --seeds 5 --max-steps 30 \
        > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
+    bash "$0" cpu_bench
     save_cache
+    ;;
+  cpu_bench)  # the CPU backend on this machine's cores, same N and H: the other column of issue 3's bench
+    (cd bench && timeout "$(limit "${CPU_BENCH_TIMEOUT:-150}")" python bench_backends.py --backends cpu --samples "${SAMPLES:-30,256,1024,4096,16384}" \
+       --horizon 40 --repeats 3) > "$OUT/bench_cpu.json" 2> "$OUT/bench_cpu.err"
     ;;
   first)  # quick, then the GPU tests in what is left of one 600 s call; packs the kernel cache after both
     bash "$0" quick
@@ -109,5 +115,5 @@ case "${1:-}" in
     ;;
   paper_tests) EXPERIMENTS=paper_batched beside_tests bash "$0" together ;;  # the paper grid, 3 jobs on streams
   final) beside_tests sweep robustness_batched robustness_batched ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|first|in_turn|paper_tests|paper_then_tests|final" >&2; exit 2 ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final" >&2; exit 2 ;;
 esac
