@@ -62,8 +62,7 @@ case "${1:-}" in
     (cd bench && timeout 120 python bench_backends.py --backends warp --samples 1024 --horizon 40 \
         --variants per_step_cost,feet,pyramidal,iter8,ls4,iter4 --repeats 5 --eager-max 0 --kernel-names-at 0) \
         > "$OUT/bench_warp_variants.json" 2> "$OUT/bench_warp_variants.err"
-    (cd bench && timeout 60 python bench_backends.py --backends cpu --samples 30,256,1024,4096 --horizon 40 --repeats 3) \
-        > "$OUT/bench_cpu.json" 2> "$OUT/bench_cpu.err"
+    SAMPLES=30,256,1024,4096 CPU_BENCH_TIMEOUT=60 bash "$0" cpu_bench
     timeout 150 python bench/bench_batched_episodes.py --backend warp --task walk_straight --seeds 5 --max-steps 60 \
         > "$OUT/bench_batched.json" 2> "$OUT/bench_batched.err"
     tail -n 3 "$OUT"/*.err

@@ -109,7 +109,8 @@ def compare_success(df: "pd.DataFrame", where: Mapping[str, Sequence] | None = N
 def format_comparison(comparison: "pd.DataFrame", task: str, where: Mapping[str, Sequence] | None = None) -> str:
     """Markdown table of `compare_success` for one task, with the pooled cells in its heading line."""
     rows = comparison[comparison["task"] == task]
-    cells = pooled_cells_label(where, "{c} in {{{vs}}}", "; ", ", ") or "all episodes of the task"
+    cells = "; ".join(f"{c} in {{{', '.join(str(v) for v in vs)}}}" for c, vs in _beyond_task(where).items())
+    cells = cells or "all episodes of the task"
     lines = [f"Pooled over {cells}; p: two-sided Fisher exact test against {rows['best'].iloc[0]}.", "",
              "| Method | successes | success [95% Wilson CI] | p vs best |", "| --- | ---: | ---: | ---: |"]
     for r in rows.itertuples():
@@ -119,15 +120,15 @@ def format_comparison(comparison: "pd.DataFrame", task: str, where: Mapping[str,
     return "\n".join(lines)
 
 
-def pooled_cells_label(where: Mapping[str, Sequence] | None, item: str = "{c}={vs}", sep: str = "; ",
-                       value_sep: str = ",") -> str:
-    """The selection as text, e.g. ``"push_impulse=16,24,32"``; "" when it selects nothing but tasks.
+def _beyond_task(where: Mapping[str, Sequence] | None) -> dict[str, Sequence]:
+    """The selection without ``task``: a comparison is always made within one task, so selecting
+    tasks only says which sections exist."""
+    return {c: vs for c, vs in (where or {}).items() if c != "task"}
 
-    ``task`` is left out: a comparison is always made within one task, so selecting tasks only
-    says which sections exist.
-    """
-    return sep.join(item.format(c=c, vs=value_sep.join(str(v) for v in vs))
-                    for c, vs in (where or {}).items() if c != "task")
+
+def pooled_cells_label(where: Mapping[str, Sequence] | None) -> str:
+    """The selection as text, e.g. ``"push_impulse=16,24,32"``; "" when it selects nothing but tasks."""
+    return "; ".join(f"{c}={','.join(str(v) for v in vs)}" for c, vs in _beyond_task(where).items())
 
 
 def parse_pool(spec: str) -> dict[str, list[str]]:
