@@ -17,7 +17,9 @@ pyramidal (pyramidal friction cones), iter8 (solver iterations capped at 8), ls4
 iterations capped at 4; the line search is 24 % of a step on the H100), iter4 (solver and
 line-search iterations capped at 4), cg (the conjugate-gradient solver: no Cholesky factorisation
 per iteration, more iterations); per_step_cost evaluates the cost inside the captured step
-loop instead of once over the recorded states (warp only).
+loop instead of once over the recorded states (warp only); skip_qacc_smooth sets MuJoCo Warp's
+experimental `opt.run_qacc_smooth = False` (Newton starts from the warm start, the step skips
+qacc_smooth and the factorisation of M: fewer kernels per step; warp only).
 """
 
 from __future__ import annotations
@@ -44,7 +46,9 @@ from timing import keep_warp_logs_off_stdout, median_seconds
 VARIANTS = {"default": {}, "feet": {"robot_collision": "feet"}, "pyramidal": {"cone": "pyramidal"},
             "iter8": {"solver_iterations": 8}, "iter4": {"solver_iterations": 4, "ls_iterations": 4},
             "ls4": {"ls_iterations": 4}, "cg": {"solver": "cg"},
-            "per_step_cost": {}}  # the last is a backend option: the cost inside the step loop
+            "per_step_cost": {}, "skip_qacc_smooth": {}}  # the last two are backend options
+# MuJoCo Warp options (mjw.Model.opt fields with no MjModel counterpart), set before capture
+WARP_OPTIONS = {"skip_qacc_smooth": {"run_qacc_smooth": False}}
 
 
 def raw_cpu_steps_per_s(model: mujoco.MjModel, start: np.ndarray, controls: np.ndarray, repeats: int) -> float:
@@ -105,6 +109,8 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
         from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 
         backend = WarpRolloutBackend(model, 1, N, H, per_step_cost=variant == "per_step_cost")
+        for option, value in WARP_OPTIONS.get(variant, {}).items():
+            setattr(backend.m.opt, option, value)
         point["nconmax"], point["njmax"] = backend.nconmax, backend.njmax
 
     def iteration() -> None:
