@@ -4,8 +4,11 @@ In its own file, named to be collected after the short GPU tests, so that a devi
 out of time has their results first.
 
 MuJoCo Warp on CUDA is not run-to-run deterministic (float atomics), so this closed-loop episode is
-a draw even with its fixed seed: on an H200 in session 6 it passed once (about 900 steps) and
-failed once (most likely at the 3000-step cap), docs/results/h200_session6.
+a draw even with its fixed seed. With a 3000-step cap it passed 3 times in 5 (H200: session 6 once
+of 2, session 8; H100, session 10: it timed out at x = 2.87 m of 3.3 beside a sweep, then passed
+alone in 168 s). Its failures were time-outs on the upper flights, not falls, and the paper's
+episodes run to 4000 steps, so it now has the paper's cap: a failure still means the controller
+did not reach the top in the paper's time (docs/results/h100_session10).
 """
 
 import pytest
@@ -22,7 +25,7 @@ def test_stairs_with_cubic_k4_at_1024_samples_reaches_the_top():
     from mppi_torch.episode import run_episodes
 
     cfg = compose_config(["backend=warp", "task=stairs", "sampler=cubic", "sampler.num_knots=4", "mppi.num_samples=1024",
-                          "max_steps=3000"])  # CPU k4 at N = 30 needs 1057 +- 535 steps; bounded to end in one call
+                          "max_steps=4000"])  # the paper's cap; at most about 300 s at 70 ms per iteration
     (result,) = run_episodes(cfg, [0])
     assert result.metrics.success, result.metrics
     assert result.trace["qpos"][-1, 2] > 1.5  # on the landing (1.5 m) with the trunk above it

@@ -155,8 +155,11 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     POSIX style). ``success`` is bool; integer columns are ``int64``, or pandas' nullable ``Int64``
     when some row lacks the value; missing floats are NaN.
 
-    Several sweep dirs pool their rows (e.g. the same grid on two backends: the backend is part of
-    an episode's identity, so both copies count); ``run_dir`` then starts with the dir as given.
+    Several sweep dirs pool their rows (e.g. the same grid on two backends); ``run_dir`` then starts
+    with the dir as given. Within one sweep dir an episode repeated with the same settings and seed
+    counts once; one that two of the given dirs both hold (the same grid run on two GPUs) counts
+    once per dir, with a warning: `mppi_torch.analysis.replicate` says whether such repeats behave
+    as independent draws.
 
     Raises FileNotFoundError if a sweep dir does not exist, ValueError if they hold no rows.
     """
@@ -167,12 +170,13 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
         raise ValueError("no sweep dir given")
     pooled = len(roots) > 1
     records: list[dict[str, Any]] = []
-    for root in roots:
+    for index, root in enumerate(roots):
         for path in find_results(root):
             run_dir = path.parent.relative_to(root).as_posix()
             for row in _read_rows(path):
                 rec = dict(row)
                 rec["run_dir"] = f"{root.as_posix()}/{run_dir}" if pooled else run_dir
+                rec[_SWEEP_INDEX] = index
                 records.append(rec)
     if not records:
         raise ValueError(f"no results.json with episode rows under {', '.join(str(r) for r in roots)}")
@@ -181,7 +185,8 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     for col in EPISODE_COLUMNS:
         if col not in df.columns:
             df[col] = None
-    extras = [c for c in df.columns if c not in EPISODE_COLUMNS and c != "run_dir"]
+    extras = [c for c in df.columns if c not in EPISODE_COLUMNS and c not in ("run_dir", _SWEEP_INDEX)]
+    sweep_index = df[_SWEEP_INDEX]
     df = df[list(EPISODE_COLUMNS) + extras + ["run_dir"]].copy()
 
     df["success"] = _as_bool(df["success"])
@@ -199,7 +204,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     for col in INT_COLUMNS:
         values = pd.to_numeric(df[col], errors="coerce")
         df[col] = values.astype("int64") if values.notna().all() else values.round().astype("Int64")
-    return _drop_repeated_episodes(df).reset_index(drop=True)
+    return _drop_repeated_episodes(df, sweep_index).reset_index(drop=True)
 
 
 # What makes two rows the same episode. A sweep such as `sampler=normal,cubic sampler.num_knots=4,8`
@@ -211,16 +216,28 @@ EPISODE_IDENTITY = (
 )
 
 
-def _drop_repeated_episodes(df: "pd.DataFrame") -> "pd.DataFrame":
+_SWEEP_INDEX = "_sweep_index"  # which of load_runs' dirs a row came from (not a column of the result)
+
+
+def _drop_repeated_episodes(df: "pd.DataFrame", sweep_index: "pd.Series") -> "pd.DataFrame":
     keys = [k for k in EPISODE_IDENTITY if k in df.columns]
-    repeated = df.duplicated(subset=keys, keep="first")
+    repeated = df.assign(**{_SWEEP_INDEX: sweep_index}).duplicated(subset=[*keys, _SWEEP_INDEX], keep="first")
     if repeated.any():
         warnings.warn(
             f"{int(repeated.sum())} repeated episode(s) (same {', '.join(keys)}) counted once: "
             + ", ".join(sorted(set(df.loc[repeated, "run_dir"]))),
             stacklevel=3,
         )
-    return df[~repeated]
+    kept = df[~repeated]
+    across_dirs = kept.duplicated(subset=keys, keep=False)
+    if across_dirs.any():
+        warnings.warn(
+            f"{int(across_dirs.sum())} rows are the same episodes (settings and seed) from different sweep dirs, "
+            "counted once per dir as repeated draws; check with python -m mppi_torch.analysis.replicate that "
+            "their outcomes are no more alike than independent episodes'",
+            stacklevel=3,
+        )
+    return kept
 
 
 # ---------------------------------------------------------------- statistics
