@@ -85,3 +85,9 @@ def test_load_runs_counts_one_episode_from_two_sweep_dirs_twice_with_a_warning(t
     assert len(pooled) == 16
     assert any("different sweep dirs" in str(w.message) and "replicate" in str(w.message) for w in caught)
     assert "_sweep_index" not in pooled.columns
+
+
+def test_load_runs_refuses_a_sweep_dir_given_twice(tmp_path: Path):
+    first, _ = two_runs(tmp_path)
+    with pytest.raises(ValueError, match="given more than once: .*h100"):
+        load_runs([first, tmp_path / "." / "h100"])

@@ -161,13 +161,17 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     once per dir, with a warning: `mppi_torch.analysis.replicate` says whether such repeats behave
     as independent draws.
 
-    Raises FileNotFoundError if a sweep dir does not exist, ValueError if they hold no rows.
+    Raises FileNotFoundError if a sweep dir does not exist, ValueError if they hold no rows or a dir
+    is given twice.
     """
     import pandas as pd
 
     roots = [Path(sweep_dir)] if isinstance(sweep_dir, (str, os.PathLike)) else [Path(d) for d in sweep_dir]
     if not roots:
         raise ValueError("no sweep dir given")
+    given_twice = sorted({str(r) for r in roots if sum(r.resolve() == o.resolve() for o in roots) > 1})
+    if given_twice:
+        raise ValueError(f"sweep dir given more than once: {', '.join(given_twice)}; each dir's episodes count once per dir")
     pooled = len(roots) > 1
     records: list[dict[str, Any]] = []
     for index, root in enumerate(roots):
