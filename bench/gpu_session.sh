@@ -60,7 +60,7 @@ case "${1:-}" in
     (cd bench && timeout 240 python bench_backends.py --backends warp --samples 16,30,64,256,1024,4096,16384 --horizon 40 \
         --variants default --repeats 5) > "$OUT/bench_warp.json" 2> "$OUT/bench_warp.err"
     (cd bench && timeout 120 python bench_backends.py --backends warp --samples 1024 --horizon 40 \
-        --variants per_step_cost,feet,pyramidal,iter8,ls4,iter4 --repeats 5 --eager-max 0 --kernel-names-at 0) \
+        --variants per_step_cost,feet,pyramidal,iter8,ls4,iter4,skip_qacc_smooth --repeats 5 --eager-max 0 --kernel-names-at 0) \
         > "$OUT/bench_warp_variants.json" 2> "$OUT/bench_warp_variants.err"
     SAMPLES=30,256,1024,4096 CPU_BENCH_TIMEOUT=60 bash "$0" cpu_bench
     timeout 150 python bench/bench_batched_episodes.py --backend warp --task walk_straight --seeds 5 --max-steps 60 \
