@@ -16,15 +16,14 @@ import argparse
 import sys
 from typing import TYPE_CHECKING, Sequence
 
-from .axes import AXES
-from .tables import METHOD_ORDER, TASK_ORDER, _as_bool, load_runs, ordered
+from .tables import EPISODE_IDENTITY, METHOD_ORDER, TASK_ORDER, _as_bool, load_runs, ordered
 
 if TYPE_CHECKING:
     import pandas as pd
 
-# what makes two rows the same episode (batch_size and backend may differ between repeats)
-SETTING_COLUMNS: tuple[str, ...] = ("task", "method", "N", "H", "lambda", "weighting", "nominal_mode", "max_steps",
-                                    "noise_mode", *(a for a in AXES if a != "N"))
+# an episode's settings: its identity without the seed (matched separately) and the backend (a
+# repeat may run on another one)
+SETTING_COLUMNS: tuple[str, ...] = tuple(c for c in EPISODE_IDENTITY if c not in ("seed", "backend"))
 AGREEMENT_COLUMNS: tuple[str, ...] = ("cell", "n", "successes_a", "successes_b", "same_outcome", "same_if_independent",
                                       "same_steps")
 
@@ -65,8 +64,8 @@ def replicate_agreement(first: "pd.DataFrame", second: "pd.DataFrame") -> "pd.Da
     counts seeds whose success flag agrees; ``same_if_independent`` is how many would agree if the
     two runs were independent draws at the cell's pooled success rate p, n (p^2 + (1 - p)^2): an
     agreement well above it means the seed carries over; ``same_steps`` counts the seeds that
-    succeeded in both runs at the same step. The last row, cell ``"all"``, sums the cells. Raises ValueError when the two runs
-    share no episode (different grids, or different seeds).
+    succeeded in both runs at the same step. The last row, cell ``"all"``, sums the cells.
+    Raises ValueError when the two runs share no episode (different grids, or different seeds).
     """
     import pandas as pd
 

@@ -169,7 +169,8 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     roots = [Path(sweep_dir)] if isinstance(sweep_dir, (str, os.PathLike)) else [Path(d) for d in sweep_dir]
     if not roots:
         raise ValueError("no sweep dir given")
-    given_twice = sorted({str(r) for r in roots if sum(r.resolve() == o.resolve() for o in roots) > 1})
+    resolved = [r.resolve() for r in roots]
+    given_twice = sorted({str(r) for r, path in zip(roots, resolved) if resolved.count(path) > 1})
     if given_twice:
         raise ValueError(f"sweep dir given more than once: {', '.join(given_twice)}; each dir's episodes count once per dir")
     pooled = len(roots) > 1
@@ -190,8 +191,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
         if col not in df.columns:
             df[col] = None
     extras = [c for c in df.columns if c not in EPISODE_COLUMNS and c not in ("run_dir", _SWEEP_INDEX)]
-    sweep_index = df[_SWEEP_INDEX]
-    df = df[list(EPISODE_COLUMNS) + extras + ["run_dir"]].copy()
+    df = df[list(EPISODE_COLUMNS) + extras + ["run_dir", _SWEEP_INDEX]].copy()
 
     df["success"] = _as_bool(df["success"])
     df["error"] = df["error"].map(lambda v: "" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
@@ -208,7 +208,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     for col in INT_COLUMNS:
         values = pd.to_numeric(df[col], errors="coerce")
         df[col] = values.astype("int64") if values.notna().all() else values.round().astype("Int64")
-    return _drop_repeated_episodes(df, sweep_index).reset_index(drop=True)
+    return _drop_repeated_episodes(df).drop(columns=_SWEEP_INDEX).reset_index(drop=True)
 
 
 # What makes two rows the same episode. A sweep such as `sampler=normal,cubic sampler.num_knots=4,8`
@@ -223,9 +223,9 @@ EPISODE_IDENTITY = (
 _SWEEP_INDEX = "_sweep_index"  # which of load_runs' dirs a row came from (not a column of the result)
 
 
-def _drop_repeated_episodes(df: "pd.DataFrame", sweep_index: "pd.Series") -> "pd.DataFrame":
+def _drop_repeated_episodes(df: "pd.DataFrame") -> "pd.DataFrame":
     keys = [k for k in EPISODE_IDENTITY if k in df.columns]
-    repeated = df.assign(**{_SWEEP_INDEX: sweep_index}).duplicated(subset=[*keys, _SWEEP_INDEX], keep="first")
+    repeated = df.duplicated(subset=[*keys, _SWEEP_INDEX], keep="first")
     if repeated.any():
         warnings.warn(
             f"{int(repeated.sum())} repeated episode(s) (same {', '.join(keys)}) counted once: "
