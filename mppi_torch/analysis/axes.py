@@ -152,7 +152,7 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
     For axis N the second panel also carries ms per iteration (right axis, dashed: as the runs
     measured it) and the 100 Hz real-time budget, so one figure shows the cheapest method that
     succeeds in real time. timing (N, iteration_ms; see load_bench_timing) adds the bench's clean
-    one-controller time as a black line.
+    one-controller time as a black line, over the sweep's range of N.
     """
     out, paths = Path(out_dir), []
     colours = _colours(axis_summary)
@@ -181,7 +181,10 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
                 r = rows[rows["method"] == method].sort_values(axis)
                 right.plot(r[axis], r.ms_mean, linestyle="--", marker="x", color=colours[method], alpha=0.7)
             if timing is not None:
-                right.plot(timing["N"], timing["iteration_ms"], color="black", marker="s", label="bench: one controller alone")
+                # the bench often reaches N far beyond the sweep; past it the line only squeezes the sweep's points
+                shown = timing[timing["N"].between(rows[axis].min(), rows[axis].max())]
+                if len(shown):
+                    right.plot(shown["N"], shown["iteration_ms"], color="black", marker="s", label="bench: one controller alone")
             right.axhline(REAL_TIME_BUDGET_MS, color="red", linestyle=":", label="100 Hz budget (10 ms)")
             right.set_ylabel("ms per MPPI iteration (dashed)")
             right.legend(loc="upper right", fontsize=7)
