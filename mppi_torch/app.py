@@ -14,7 +14,8 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import ConfigError, RunConfig, SamplerConfig, contact_solref_label, register_schemas, validate_run_config
+from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
+                     validate_run_config)
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
@@ -188,9 +189,11 @@ def execute(run: RunConfig, output_dir: Path, multirun: bool) -> list[dict] | No
 
 
 def run_config_or_exit(cfg: DictConfig) -> RunConfig:
-    """The validated RunConfig, or exit 2 with the configuration error (no traceback)."""
+    """The validated RunConfig for a run on this machine, or exit 2 with the error (no traceback)."""
     try:
-        return to_run_config(cfg)
+        run = to_run_config(cfg)
+        check_device_present(run.backend.device)
+        return run
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)

@@ -202,6 +202,7 @@ def validate_run_config(cfg: Any) -> None:
     _check(b.name in BACKENDS, f"backend.name={b.name!r}; valid: {list(BACKENDS)}")
     _check(b.nthread is None or b.nthread >= 1, f"backend.nthread={b.nthread} must be >= 1")
     _check(b.dtype in ("float32", "float64"), f"backend.dtype={b.dtype!r}; valid: ['float32', 'float64']")
+    _check_device(b.device)
 
     t = cfg.task
     _check(t.scene in SCENES, f"task.scene={t.scene!r}; valid: {list(SCENES)}")
@@ -259,6 +260,36 @@ def validate_run_config(cfg: Any) -> None:
     )
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
+
+
+def _check_device(device: str) -> None:
+    """backend.device is a torch device name of a kind the backends run on (whether it is here: check_device_present)."""
+    import torch
+
+    try:
+        parsed = torch.device(device)
+    except (RuntimeError, TypeError):
+        raise ConfigError(f"backend.device={device!r} is not a device; valid: 'cpu', 'cuda', 'cuda:<index>'") from None
+    _check(parsed.type in ("cpu", "cuda"), f"backend.device={device!r}; valid: 'cpu', 'cuda', 'cuda:<index>'")
+
+
+def check_device_present(device: str) -> None:
+    """Raise ConfigError unless this machine has backend.device (else a run dies in its first CUDA call).
+
+    Apart from validate_run_config, so that a GPU experiment's configs still compose and validate
+    on a machine without one (planning a sweep, tests); runs call it before they start.
+    """
+    import torch
+
+    if torch.device(device).type != "cuda":
+        return
+    _check(
+        torch.cuda.is_available(),
+        f"backend.device={device!r} but this machine has no CUDA device; use backend=cpu (MuJoCo on the CPU), "
+        "or backend.device=cpu for MuJoCo Warp on Warp's CPU device (slow)",
+    )
+    count, index = torch.cuda.device_count(), torch.device(device).index
+    _check(index is None or index < count, f"backend.device={device!r}: this machine has {count} CUDA device(s)")
 
 
 def _check(ok: bool, message: str) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save_checkpoint, set_generator_states
-from .config import RunConfig, SamplerConfig
+from .config import RunConfig, SamplerConfig, check_device_present
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
@@ -194,6 +194,7 @@ def run_episodes(
     and, when checkpoint_every_s > 0, to save the batch in flight to at most that often. The
     caller deletes it once the results are safely written.
     """
+    check_device_present(cfg.backend.device)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]

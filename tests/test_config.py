@@ -1,14 +1,17 @@
 """Every config group composes; bad values and typos fail at start with the promised messages."""
 
 import itertools
+import re
 import os
 import subprocess
 import sys
 
 import pytest
+import torch
 
 from mppi_torch.app import compose_config
 from mppi_torch.config import ConfigError
+from mppi_torch.episode import run_episodes
 
 TASKS = ["walk_straight", "stairs", "big_box"]
 SAMPLERS = ["normal", "cubic", "bezier", "linear"]
@@ -46,6 +49,24 @@ def test_defaults_are_the_papers_settings():
 def test_bad_values_name_the_value_and_the_valid_range(override, match):
     with pytest.raises(ConfigError, match=match):
         compose_config([override])
+
+
+@pytest.mark.parametrize("device", ["tpu", "cuda:x"])
+def test_an_unknown_device_names_the_valid_ones(device):
+    with pytest.raises(ConfigError, match=rf"backend.device='{device}'.*valid: 'cpu', 'cuda', 'cuda:<index>'"):
+        compose_config([f"backend.device={device}"])
+
+
+def test_warp_without_cuda_composes_but_does_not_run(tmp_path):
+    if torch.cuda.is_available():
+        pytest.skip("this machine has a CUDA device: backend=warp runs here")
+    cfg = compose_config(["backend=warp", "max_steps=2"])  # a GPU sweep can be planned here
+    expected = r"backend.device='cuda' but this machine has no CUDA device; use backend=cpu"
+    with pytest.raises(ConfigError, match=expected):
+        run_episodes(cfg, [0])
+    proc = run_cli("backend=warp", cwd=tmp_path)
+    assert proc.returncode == 2 and re.search(expected, proc.stderr) and "Traceback" not in proc.stderr
+    assert not list(tmp_path.rglob("results.json"))  # stopped before the run: no crash row to retry
 
 
 def run_cli(*args, cwd):
