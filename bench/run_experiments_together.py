@@ -15,7 +15,7 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-from mppi_torch.app import compose_config, execute
+from mppi_torch.app import compose_config, execute, variant_label
 from mppi_torch.config import ConfigError
 from mppi_torch.experiments import experiment_jobs
 from mppi_torch.sim.cuda_sections import own_stream
@@ -28,16 +28,16 @@ def main() -> None:
         raise SystemExit(__doc__)
     try:
         jobs = [job for name in experiments for job in experiment_jobs(name, extra)]
-        runs = [(compose_config(overrides), out) for overrides, out in jobs]  # all validated before any starts
+        runs = [(compose_config(overrides), out, variant_label(overrides)) for overrides, out in jobs]  # all validated before any starts
     except ConfigError as error:
         raise SystemExit(f"run_experiments_together: {error}") from None
     print(f"{len(runs)} jobs on {len(runs)} streams", flush=True)
 
     def one(job) -> None:
-        run, out = job
+        run, out, variant = job
         out.mkdir(parents=True, exist_ok=True)
         with own_stream(run.backend.device):
-            execute(run, out, multirun=True)
+            execute(run, out, multirun=True, variant=variant)
 
     start = time.perf_counter()
     with ThreadPoolExecutor(max_workers=len(runs)) as pool:

@@ -45,6 +45,36 @@ def sampler_label(sampler: SamplerConfig) -> str:
     return name if sampler.noise_mode == "paper" else f"{name} ({sampler.noise_mode})"
 
 
+# Override keys that another result column records (task, method, seed, N, the disturbance's
+# magnitudes, ...) or that choose only where and how a run executes, not what it computes.
+RECORDED_ELSEWHERE = frozenset({
+    "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "seed", "num_episodes",
+    "batch_samplers", "backend", "backend.name", "backend.device", "backend.nthread", "mppi.num_samples",
+    "mppi.horizon", "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "max_steps", "task.plant_model.cone",
+    "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
+    "disturbance.push_duration_steps", "disturbance.friction_scale", "disturbance.payload_mass",
+    "disturbance.action_delay_steps", "disturbance.contact_solref", "experiment", "sweep_name", "output_dir",
+    "progress", "resume", "save_trace", "checkpoint_every_s",
+})
+
+
+def variant_label(overrides: Sequence[str], ignore: Sequence[str] = ()) -> str:
+    """The overrides of a job that no result column records, sorted and comma-joined ('' if none).
+
+    They are a setting of their own (a sigma, a cost weight, a solver option), so a row's method
+    carries them, e.g. 'LinearInterp-w10 [task.noise_sigma.walk=[0.1,0.1,0.1]]': runs that differ
+    only there are then never taken for repeats of one episode. ignore: more keys to leave out
+    (Hydra's override_dirname.exclude_keys).
+    """
+    kept = []
+    for override in overrides:
+        key = override.split("=", 1)[0].lstrip("+~")
+        if key in RECORDED_ELSEWHERE or key in ignore or key.split(".")[0] == "hydra" or key.startswith("hydra/"):
+            continue
+        kept.append(override.lstrip("+"))
+    return ",".join(sorted(kept))
+
+
 def episode_specs(cfg: RunConfig) -> list:
     """The episodes one job runs: num_episodes seeds, for each of batch_samplers (or the sampler)."""
     from .episode import EpisodeSpec
@@ -53,11 +83,12 @@ def episode_specs(cfg: RunConfig) -> list:
     return [EpisodeSpec(cfg.seed + i, sampler) for sampler in samplers for i in range(cfg.num_episodes)]
 
 
-def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: int) -> dict:
-    """The identifying columns of one episode's row."""
+def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: int, variant: str = "") -> dict:
+    """The identifying columns of one episode's row (variant: see variant_label; no column when empty)."""
     return {
         "task": cfg.task.name,
-        "method": sampler_label(sampler),
+        "method": f"{sampler_label(sampler)} [{variant}]" if variant else sampler_label(sampler),
+        **({"variant": variant} if variant else {}),
         "sampler": sampler.name,
         "num_knots": sampler.num_knots if sampler.name != "normal" else cfg.mppi.horizon,
         "seed": seed,
@@ -72,6 +103,8 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "plant_cone": cfg.task.plant_model.cone,
         "plant_timestep": cfg.task.plant_model.timestep,
         "push_impulse": cfg.disturbance.push_impulse,
+        "push_interval_steps": cfg.disturbance.push_interval_steps,
+        "push_duration_steps": cfg.disturbance.push_duration_steps,
         "friction_scale": cfg.disturbance.friction_scale,
         "payload_mass": cfg.disturbance.payload_mass,
         "action_delay_steps": cfg.disturbance.action_delay_steps,
@@ -80,7 +113,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
     }
 
 
-def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
+def run_job(cfg: RunConfig, output_dir: Path, variant: str = "") -> list[dict]:
     """Run the configured episodes and write results.json, results.csv, traces and config.
 
     results.json is written last and atomically: its presence marks the run as finished. Until
@@ -117,7 +150,7 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
         bar.close()
     rows = []
     for result in results:
-        rows.append({**result_row(cfg, result.sampler, result.seed, len(results)), **result.metrics.as_dict()})
+        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant), **result.metrics.as_dict()})
         if cfg.save_trace:
             name = f"trace_{sampler_label(result.sampler)}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
             write_npz(output_dir / name, result.trace)
@@ -127,11 +160,11 @@ def run_job(cfg: RunConfig, output_dir: Path) -> list[dict]:
     return rows
 
 
-def failure_rows(cfg: RunConfig, error: BaseException) -> list[dict]:
+def failure_rows(cfg: RunConfig, error: BaseException, variant: str = "") -> list[dict]:
     """Rows recording a crashed run: success false, failure_reason 'error', the message."""
     message = f"{type(error).__name__}: {error}"
     return [
-        {**result_row(cfg, spec.sampler, spec.seed, 0), "success": False, "failure_reason": "error",
+        {**result_row(cfg, spec.sampler, spec.seed, 0, variant), "success": False, "failure_reason": "error",
          "steps_to_goal": cfg.max_steps, "steps_run": 0, "error": message}
         for spec in episode_specs(cfg)
     ]
@@ -159,11 +192,12 @@ def _print_rows(rows: list[dict], output_dir: Path) -> None:
     print(f"results written to {output_dir}")
 
 
-def execute(run: RunConfig, output_dir: Path, multirun: bool) -> list[dict] | None:
+def execute(run: RunConfig, output_dir: Path, multirun: bool, variant: str = "") -> list[dict] | None:
     """One job of `mppi-run`: skip it if finished (resume), else run it and print its rows.
 
     A job whose results.json holds only crash rows is not finished: a resume runs it again.
     A crash becomes a recorded failure row; in a multirun the sweep goes on, a single run exits 1.
+    variant: the job's overrides that no result column records (variant_label).
     Returns the rows written, or None when the job was skipped or failed.
     """
     from .io import write_json
@@ -177,9 +211,9 @@ def execute(run: RunConfig, output_dir: Path, multirun: bool) -> list[dict] | No
         # a crash row records no episode, only an error (a missing driver, a lost GPU): retry it
         print(f"mppi-run: {output_dir} crashed last time ({error}); running it again")
     try:
-        rows = run_job(run, output_dir)
+        rows = run_job(run, output_dir, variant)
     except Exception as err:  # a crashed run is a recorded failure; a sweep goes on
-        write_json(output_dir / "results.json", failure_rows(run, err))
+        write_json(output_dir / "results.json", failure_rows(run, err, variant))
         print(f"mppi-run: run failed: {type(err).__name__}: {err} (recorded in {output_dir / 'results.json'})", file=sys.stderr)
         if multirun:
             return None
@@ -206,7 +240,8 @@ def _hydra_main(cfg: DictConfig) -> None:
 
     run = run_config_or_exit(cfg)
     hydra_cfg = HydraConfig.get()
-    execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN)
+    variant = variant_label(hydra_cfg.overrides.task, hydra_cfg.job.config.override_dirname.exclude_keys)
+    execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN, variant)
 
 
 def main() -> None:

@@ -92,7 +92,8 @@ def test_load_runs_tidy_rows_nested_dirs_and_error_row(sweep: Path):
     assert pd.isna(crash["steps_to_goal"]) and math.isnan(crash["ms_per_iter_mean"])
     assert set(df.loc[df["run_dir"] != "b/crash", "error"]) == {""}
     first = df.iloc[0]
-    assert list(df.columns[:3]) == ["task", "method", "sampler"] and df.columns[-1] == "run_dir"
+    assert list(df.columns[:4]) == ["task", "method", "variant", "sampler"] and df.columns[-1] == "run_dir"
+    assert set(df["variant"]) == {""}  # no run set anything beyond the recorded columns
     assert first["N"] == 30 and first["H"] == 40 and first["backend"] == "cpu"
 
 

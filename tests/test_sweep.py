@@ -6,9 +6,13 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import pytest
+
+from mppi_torch.analysis import load_runs, summarize
+from mppi_torch.app import variant_label
 
 TINY = ["max_steps=8", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1", "progress=false", "save_trace=false"]
 
@@ -38,6 +42,41 @@ def test_multirun_writes_one_row_per_episode_in_override_named_dirs(tmp_path):
         ("CubicSpline-k4", 0), ("CubicSpline-k4", 1), ("Normal", 0), ("Normal", 1)
     ]
     assert all(r["steps_run"] == 8 for r in rows)
+
+
+def test_a_setting_no_column_records_goes_into_the_method_so_its_runs_stay_apart(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "task.noise_sigma.walk=[0.06,0.1,0.1],[0.1,0.1,0.1]", *TINY, f"hydra.sweep.dir={sweep}",
+                    cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "repeated episode(s) counted once"
+        df = load_runs(sweep)
+    assert sorted(df["method"]) == [
+        "CubicSpline-k4 [task.noise_sigma.walk=[0.06,0.1,0.1]]", "CubicSpline-k4 [task.noise_sigma.walk=[0.1,0.1,0.1]]"
+    ]
+    assert sorted(df["variant"]) == ["task.noise_sigma.walk=[0.06,0.1,0.1]", "task.noise_sigma.walk=[0.1,0.1,0.1]"]
+    assert len(summarize(df)) == 2
+    from mppi_torch.analysis import write_report
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # long names are wrapped: constrained layout does not give up
+        assert write_report(sweep)["tables"].read_text().count("CubicSpline-k4 [task.noise_sigma.walk=") == 2
+
+
+def test_a_variant_is_shown_one_override_per_line():
+    from mppi_torch.analysis.plots import shown_method
+
+    assert shown_method("Bezier-cp4") == "Bezier-cp4"
+    assert shown_method("Linear-w10 [a.b=[1,2],c=3]") == "Linear-w10\n[a.b=[1,2],\nc=3]"
+
+
+def test_variant_label_keeps_only_what_no_column_records():
+    overrides = ["task=stairs", "method=linear_w10", "seed=3", "mppi.num_samples=64", "progress=false",
+                 "disturbance.push_impulse=8", "+task.cost.torque=0.01", "sampler.boundary=natural",
+                 "hydra.sweep.dir=/tmp/x", "hydra/launcher=joblib", "my_key=1"]
+    assert variant_label(overrides, ignore=["my_key"]) == "sampler.boundary=natural,task.cost.torque=0.01"
+    assert variant_label(["task=walk_straight", "seed=0"]) == ""
 
 
 def test_packed_job_gives_one_row_per_episode(tmp_path):

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from .plots import _colours, _new_figure, _save
+from .plots import _colours, _new_figure, _save, shown_method
 from .tables import METHOD_ORDER, _group_rng, bootstrap_mean_ci, ordered, summarize
 
 if TYPE_CHECKING:
@@ -173,8 +173,8 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
             span = (np.ptp(x) if len(x) > 1 else 1.0) or 1.0
             x_top = x * 2 ** (0.03 * dodge) if axis == "N" else x + 0.012 * span * dodge
             err = np.vstack([(r.success_pct - r.success_ci_low).clip(lower=0), (r.success_ci_high - r.success_pct).clip(lower=0)])
-            top.errorbar(x_top, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=method)
-            bottom.plot(x, r.steps_capped_mean, marker="o", color=colours[method], label=method)
+            top.errorbar(x_top, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=shown_method(method))
+            bottom.plot(x, r.steps_capped_mean, marker="o", color=colours[method], label=shown_method(method))
         if axis == "N":
             right = bottom.twinx()
             for method in ordered(rows["method"], METHOD_ORDER):
@@ -220,7 +220,7 @@ def smoothness_plot(smooth: "pd.DataFrame", out_dir: str | os.PathLike, *,
             err = np.vstack([np.nan_to_num(mean - r[f"{m}_ci_low"].to_numpy(dtype=float)).clip(0),
                              np.nan_to_num(r[f"{m}_ci_high"].to_numpy(dtype=float) - mean).clip(0)])
             a.bar(np.arange(len(methods)), np.nan_to_num(mean), yerr=err, capsize=3, color=[colours[x] for x in methods])
-            a.set_xticks(np.arange(len(methods)), methods, rotation=45, ha="right", fontsize=7)
+            a.set_xticks(np.arange(len(methods)), [shown_method(x) for x in methods], rotation=45, ha="right", fontsize=7)
             a.set_title(SMOOTHNESS[m], fontsize=9)
         fig.suptitle(f"{task}: control smoothness")
         paths += _save(fig, out, f"{task}_smoothness", formats)

@@ -56,6 +56,24 @@ def _colours(summary: "pd.DataFrame") -> dict[str, Any]:
     return {m: cmap(i % 10) for i, m in enumerate(ordered(summary["method"], METHOD_ORDER))}
 
 
+def shown_method(method: str) -> str:
+    """A method name as a plot label: a variant's overrides (`Name [a=1,b=[2,3]]`) one per line.
+
+    On one line such names grow wider than the axes they label, and constrained layout gives up.
+    """
+    name, bracket, variant = method.partition(" [")
+    if not bracket:
+        return method
+    parts, depth, start = [], 0, 0
+    for i, char in enumerate(variant[:-1]):  # the last char closes the variant
+        depth += {"[": 1, "]": -1}.get(char, 0)
+        if char == "," and depth == 0:  # a comma between overrides, not inside a list value
+            parts.append(variant[start:i])
+            start = i + 1
+    parts.append(variant[start:-1])
+    return name + "\n[" + ",\n".join(parts) + "]"
+
+
 def _nan0(x: float) -> float:
     return 0.0 if x is None or math.isnan(x) else float(x)
 
@@ -97,7 +115,7 @@ def _draw_radar(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Fi
     fig, ax = _new_figure(6.0, 6.6, projection="polar")
     for i, method in enumerate(rows["method"]):
         values = np.array([speed[i], efficiency[i], success[i]])
-        ax.plot(closed, np.append(values, values[0]), color=colours[method], linewidth=2, label=method)
+        ax.plot(closed, np.append(values, values[0]), color=colours[method], linewidth=2, label=shown_method(method))
         ax.fill(closed, np.append(values, values[0]), color=colours[method], alpha=0.12)
     ax.set_xticks(angles, labels, fontsize=10)
     ax.tick_params(axis="x", pad=14)  # keep axis names clear of the outer ring
@@ -117,9 +135,9 @@ def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> 
             continue
         ax.errorbar(
             r.ms_mean, r.steps_capped_mean, xerr=_nan0(r.ms_std), yerr=_nan0(r.steps_capped_std),
-            fmt="o", color=colours[r.method], capsize=4, markersize=8, label=r.method,
+            fmt="o", color=colours[r.method], capsize=4, markersize=8, label=shown_method(r.method),
         )
-        ax.annotate(f"{r.method} ({r.success_pct:.0f}%)", (r.ms_mean, r.steps_capped_mean),
+        ax.annotate(f"{shown_method(r.method)} ({r.success_pct:.0f}%)", (r.ms_mean, r.steps_capped_mean),
                     textcoords="offset points", xytext=(6, 6), fontsize=9)
     ax.set_xlabel("Time per MPPI iteration (ms), mean ± per-iteration std")
     ax.set_ylabel("Steps to goal (failures at cap), mean ± std")
@@ -138,7 +156,7 @@ def _bar(rows: "pd.DataFrame", colours: dict[str, Any], mean_col: str, low_col: 
     fig, ax = _new_figure(max(5.0, 1.3 * len(methods) + 2.0), 4.5)
     x = np.arange(len(methods))
     ax.bar(x, np.nan_to_num(mean, nan=0.0), yerr=err, capsize=5, color=[colours[m] for m in methods])
-    ax.set_xticks(x, methods, rotation=20, ha="right", fontsize=9)
+    ax.set_xticks(x, [shown_method(m) for m in methods], rotation=20, ha="right", fontsize=9)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=12)
     ax.grid(True, axis="y", alpha=0.3)

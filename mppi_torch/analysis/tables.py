@@ -64,10 +64,10 @@ INT_COLUMNS: tuple[str, ...] = ("num_knots", "seed", "N", "H", "max_steps", "bat
 FLOAT_COLUMNS: tuple[str, ...] = (
     "lambda", "ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z",
 )
-STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
+STR_COLUMNS: tuple[str, ...] = ("task", "method", "variant", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
 EPISODE_COLUMNS: tuple[str, ...] = (
-    "task", "method", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
+    "task", "method", "variant", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
     "max_steps", "batch_size", "success", "failure_reason", "steps_to_goal", "steps_run", "ms_per_iter_mean",
     "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z", "error",
 )
@@ -151,7 +151,8 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     """One tidy row per episode from every results.json under ``sweep_dir``.
 
     Columns: the keys mppi-run writes (see ``EPISODE_COLUMNS``; ``error`` is ``""`` unless the run
-    crashed), any extra keys found, and ``run_dir`` (the run directory relative to ``sweep_dir``,
+    crashed, ``variant`` ``""`` unless the run set something no other column records, which its
+    ``method`` then names too), any extra keys found, and ``run_dir`` (the run directory relative to ``sweep_dir``,
     POSIX style). ``success`` is bool; integer columns are ``int64``, or pandas' nullable ``Int64``
     when some row lacks the value; missing floats are NaN.
 
@@ -194,7 +195,8 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     df = df[list(EPISODE_COLUMNS) + extras + ["run_dir", _SWEEP_INDEX]].copy()
 
     df["success"] = _as_bool(df["success"])
-    df["error"] = df["error"].map(lambda v: "" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
+    for col in ("error", "variant"):  # written only where there is one
+        df[col] = df[col].map(lambda v: "" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
     df["failure_reason"] = [
         _normalise_failure_reason(r, s, e) for r, s, e in zip(df["failure_reason"], df["success"], df["error"])
     ]
@@ -215,8 +217,8 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 # runs Normal (which has no knots) once per knot count: counting both would double its weight.
 EPISODE_IDENTITY = (
     "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "max_steps",
-    "plant_cone", "plant_timestep", "push_impulse", "friction_scale", "payload_mass", "action_delay_steps",
-    "contact_solref",
+    "plant_cone", "plant_timestep", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
+    "payload_mass", "action_delay_steps", "contact_solref",
 )
 
 
