@@ -46,16 +46,21 @@ def sampler_label(sampler: SamplerConfig) -> str:
 
 
 # Override keys that another result column records (task, method, seed, N, the disturbance's
-# magnitudes, ...) or that choose only where and how a run executes, not what it computes.
+# magnitudes, ...); the keys that change nothing a run computes are conf/config.yaml's
+# override_dirname.exclude_keys (dirname_excluded_keys).
 RECORDED_ELSEWHERE = frozenset({
     "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "seed", "num_episodes",
-    "batch_samplers", "backend", "backend.name", "backend.device", "backend.nthread", "mppi.num_samples",
-    "mppi.horizon", "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "max_steps", "task.plant_model.cone",
+    "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
+    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "max_steps", "task.plant_model.cone",
     "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
     "disturbance.push_duration_steps", "disturbance.friction_scale", "disturbance.payload_mass",
-    "disturbance.action_delay_steps", "disturbance.contact_solref", "experiment", "sweep_name", "output_dir",
-    "progress", "resume", "save_trace", "checkpoint_every_s",
+    "disturbance.action_delay_steps", "disturbance.contact_solref", "output_dir",
 })
+
+
+def dirname_excluded_keys() -> list[str]:
+    """The override keys kept out of a sweep's run directory names: they change nothing a run computes."""
+    return list(OmegaConf.load(CONF_DIR / "config.yaml").hydra.job.config.override_dirname.exclude_keys)
 
 
 def variant_label(overrides: Sequence[str], ignore: Sequence[str] = ()) -> str:
@@ -63,13 +68,13 @@ def variant_label(overrides: Sequence[str], ignore: Sequence[str] = ()) -> str:
 
     They are a setting of their own (a sigma, a cost weight, a solver option), so a row's method
     carries them, e.g. 'LinearInterp-w10 [task.noise_sigma.walk=[0.1,0.1,0.1]]': runs that differ
-    only there are then never taken for repeats of one episode. ignore: more keys to leave out
-    (Hydra's override_dirname.exclude_keys).
+    only there are then never taken for repeats of one episode. ignore: the keys that change
+    nothing a run computes (dirname_excluded_keys).
     """
     kept = []
     for override in overrides:
         key = override.split("=", 1)[0].lstrip("+~")
-        if key in RECORDED_ELSEWHERE or key in ignore or key.split(".")[0] == "hydra" or key.startswith("hydra/"):
+        if key in RECORDED_ELSEWHERE or key in ignore or key.startswith(("hydra.", "hydra/")):
             continue
         kept.append(override.lstrip("+"))
     return ",".join(sorted(kept))

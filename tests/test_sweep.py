@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from mppi_torch.analysis import load_runs, summarize
-from mppi_torch.app import variant_label
+from mppi_torch.app import dirname_excluded_keys, variant_label
 
 TINY = ["max_steps=8", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1", "progress=false", "save_trace=false"]
 
@@ -75,7 +75,8 @@ def test_variant_label_keeps_only_what_no_column_records():
     overrides = ["task=stairs", "method=linear_w10", "seed=3", "mppi.num_samples=64", "progress=false",
                  "disturbance.push_impulse=8", "+task.cost.torque=0.01", "sampler.boundary=natural",
                  "hydra.sweep.dir=/tmp/x", "hydra/launcher=joblib", "my_key=1"]
-    assert variant_label(overrides, ignore=["my_key"]) == "sampler.boundary=natural,task.cost.torque=0.01"
+    expected = "sampler.boundary=natural,task.cost.torque=0.01"
+    assert variant_label(overrides, ignore=["my_key", *dirname_excluded_keys()]) == expected
     assert variant_label(["task=walk_straight", "seed=0"]) == ""
 
 
@@ -97,8 +98,8 @@ def test_killed_sweep_resumes_and_loses_nothing(tmp_path):
     args = ["-m", "seed=0,1,2,3", *TINY, "max_steps=40", f"hydra.sweep.dir={sweep}"]
     proc = subprocess.Popen([sys.executable, "-m", "mppi_torch.app", *args], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 300
-    while len(results(sweep)) < 2 and time.time() < deadline and proc.poll() is None:
+    deadline = time.monotonic() + 300
+    while len(results(sweep)) < 2 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
@@ -269,8 +270,8 @@ def test_a_killed_run_continues_from_its_checkpoint(tmp_path):
     args = [*TINY, "max_steps=400", "checkpoint_every_s=0.000001", f"hydra.run.dir={tmp_path / 'h'}"]
     proc = subprocess.Popen([sys.executable, "-m", "mppi_torch.app", *args, f"output_dir={out}"], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 300
-    while not (out / "checkpoint.pt").exists() and time.time() < deadline and proc.poll() is None:
+    deadline = time.monotonic() + 300
+    while not (out / "checkpoint.pt").exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()

@@ -64,7 +64,7 @@ INT_COLUMNS: tuple[str, ...] = ("num_knots", "seed", "N", "H", "max_steps", "bat
 FLOAT_COLUMNS: tuple[str, ...] = (
     "lambda", "ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z",
 )
-STR_COLUMNS: tuple[str, ...] = ("task", "method", "variant", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
+STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
 EPISODE_COLUMNS: tuple[str, ...] = (
     "task", "method", "variant", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
