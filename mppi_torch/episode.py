@@ -236,8 +236,9 @@ def run_episodes(
         with CUDA_SECTIONS.exclusive():  # copies onto the device: not while another thread captures
             first_step = loop.restore(saved)
     last_save = time.monotonic()
-    # Warp's CPU device steps eagerly, and concurrent eager launches from several episode threads
-    # crash Warp (a segfault in its argument packing), so there threads take turns at every step
+    # Warp's CPU device steps eagerly, and concurrent eager launches crash Warp; the backend's
+    # EAGER_LAUNCHES lock prevents that, and taking whole steps in turn here also keeps the
+    # other threads' launches out of each thread's timed iteration
     eager_warp = cfg.backend.name == "warp" and not backend.use_graph
 
     try:

@@ -242,3 +242,49 @@ def test_plant_on_cuda_matches_cpu_device(flat):
         a.step(ctrl.cuda(), active.cuda())
         b.step(ctrl, active)
     torch.testing.assert_close(a.state()[0].cpu(), b.state()[0], atol=1e-4, rtol=0)
+
+
+THREADED_EAGER_ROLLOUTS = """
+import sys
+from concurrent.futures import ThreadPoolExecutor
+import torch
+from mppi_torch.app import compose_config
+from mppi_torch.sim.models import build_model
+from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
+from mppi_torch.tasks.cost import LocomotionCost
+sys.path.insert(0, sys.argv[1])
+from rollout_inputs import rollout_inputs
+
+jobs = []
+for task in ("walk_straight", "stairs", "big_box"):
+    cfg = compose_config([f"task={task}"])
+    model = build_model(cfg.task.scene, cfg.task.planner_model)
+    qpos0, qvel0, controls, cost = rollout_inputs(cfg, model, 2, 2, 3, dict(dtype=torch.float32))
+    backend = WarpRolloutBackend(model, 2, 2, 3, device="cpu")
+    jobs.append((backend, qpos0, qvel0, torch.tensor(controls, dtype=torch.float32), cost))
+sequential = [backend.rollout_costs(*rest).clone() for backend, *rest in jobs]
+
+def many(job):
+    backend, *rest = job
+    return [backend.rollout_costs(*rest).clone() for _ in range(int(sys.argv[2]))]
+
+with ThreadPoolExecutor(len(jobs)) as pool:
+    threaded = list(pool.map(many, jobs))
+assert all(torch.equal(c, seq) for runs, seq in zip(threaded, sequential) for c in runs), "threaded costs differ"
+print("ok")
+"""
+
+
+@pytest.mark.slow
+def test_eager_rollouts_from_several_threads_take_turns_and_match_the_sequential_ones():
+    """Concurrent eager Warp launches from threads crash Warp (SIGSEGV in CI's bench_streams smoke
+    run) or go wrong: without the backend's EAGER_LAUNCHES lock, 1 of 4 runs of this script failed
+    here and 1 of 2 runs of a longer one segfaulted. A subprocess, so a crash fails only this test."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "bench"
+    proc = subprocess.run([sys.executable, "-c", THREADED_EAGER_ROLLOUTS, str(bench), "300"], capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, f"rc={proc.returncode}\n{proc.stderr[-3000:]}"
+    assert proc.stdout.strip().endswith("ok")

@@ -23,6 +23,7 @@ graph), (2) tracks the peaks of those counters on the device, and (3) reads them
 from __future__ import annotations
 
 import math
+import threading
 
 import mujoco
 import numpy as np
@@ -40,6 +41,12 @@ CAPACITY_OVERFLOWS = int(
     _OT.NEFC | _OT.NJMAX_NNZ | _OT.BROADPHASE | _OT.NARROWPHASE | _OT.CCD | _OT.HFIELD | _OT.NVMAX | _OT.EPA_HORIZON
 )
 BADQACC = 1e10  # MuJoCo's mjMAXVAL: |qacc| beyond it is mjWARN_BADQACC on the CPU
+
+# Eager Warp launches (every launch on Warp's CPU device, or use_graph=False) from several threads
+# at once can crash Warp (a segfault in its argument packing, seen in CI with three rollout
+# threads), so eager launches of all backends and plants of a process take turns here. Graph
+# replays do not need it: that is what lets episode threads overlap on CUDA streams.
+EAGER_LAUNCHES = threading.RLock()
 
 
 def default_device() -> str:
@@ -386,10 +393,10 @@ class WarpRolloutBackend:
                 self._graph_key, self._stage_cost = key, stage_cost
             wp.capture_launch(self._graph, stream=self._wp_stream(torch.cuda.current_stream(self.device)))
         elif self.wp_device.is_cuda:
-            with wp.ScopedStream(self._wp_stream(torch.cuda.current_stream(self.device))):
+            with EAGER_LAUNCHES, wp.ScopedStream(self._wp_stream(torch.cuda.current_stream(self.device))):
                 self._loop(stage_cost)
         else:
-            with wp.ScopedDevice(self.wp_device):
+            with EAGER_LAUNCHES, wp.ScopedDevice(self.wp_device):
                 self._loop(stage_cost)
         self._calls += 1
         if self.check_every and self._calls % self.check_every == 0:
@@ -552,7 +559,7 @@ class WarpPlant:
         """One mjw.step on torch's current stream; on CUDA as a captured graph (no host syncs
         from the solver's early-exit loop)."""
         if not self.use_graph:
-            with self._stream_ctx():
+            with EAGER_LAUNCHES, self._stream_ctx():
                 mjw.step(self.m, self.d)
             return
         cur = torch.cuda.current_stream(self.device)
@@ -579,7 +586,7 @@ class WarpPlant:
         return wp.ScopedDevice(self.wp_device)
 
     def reset(self) -> None:
-        with self._stream_ctx():
+        with EAGER_LAUNCHES, self._stream_ctx():
             mjw.reset_data_keyframe(self.m, self.d, self.keyframe_id)
             mjw.forward(self.m, self.d)
         self._diverged.zero_()
