@@ -256,7 +256,8 @@ def bake_contact_override(
         geom.gap = 0.0
         geom.solref = list(solref)
         geom.solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
-        geom.solmix = 1.0
+        if hasattr(geom, "solmix"):  # MuJoCo >= 4.1 has no solmix: equal values need no mixing weight
+            geom.solmix = 1.0
 
 
 def _validate(kp: float, kv: float, cone: str, impratio: float, timestep: float,
