@@ -16,6 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
                      validate_run_config)
+from .versions import installed_versions
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
@@ -115,6 +116,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "action_delay_steps": cfg.disturbance.action_delay_steps,
         "contact_solref": contact_solref_label(cfg.disturbance.contact_solref),
         "batch_size": batch_size,
+        **installed_versions(),
     }
 
 

@@ -280,6 +280,21 @@ def test_tables_of_a_batched_sweep_say_what_their_time_is():
     assert "Batched run" not in format_tables(summarize(single, n_boot=20), settings=sweep_settings(single))
 
 
+def test_tables_name_the_package_versions_and_warn_when_a_sweep_mixes_them():
+    from mppi_torch.analysis.tables import sweep_settings
+
+    one = pd.DataFrame([{**row(seed=i), "mujoco_version": "4.0.1", "torch_version": "2.15.0"} for i in range(3)])
+    settings = sweep_settings(one)
+    assert settings["mujoco"] == "4.0.1" and settings["torch"] == "2.15.0" and "warp-lang" not in settings
+    text = format_tables(summarize(one, n_boot=20), settings=settings)
+    assert "mujoco = 4.0.1" in text and "Mixed" not in text
+    mixed = one.assign(mujoco_version=["4.0.1", "4.1.0", "4.1.0"])
+    text = format_tables(summarize(mixed, n_boot=20), settings=sweep_settings(mixed))
+    assert "Mixed mujoco versions (4.0.1, 4.1.0)" in text
+    old_rows = pd.DataFrame([row(seed=i) for i in range(3)])  # written before versions were recorded
+    assert "mujoco" not in sweep_settings(old_rows)
+
+
 # ---------------------------------------------------------------- plots
 
 

@@ -91,6 +91,9 @@ def test_packed_job_gives_one_row_per_episode(tmp_path):
     assert sorted((r["method"], r["seed"], r["batch_size"]) for r in rows) == [
         ("LinearInterp-w4", 0, 4), ("LinearInterp-w4", 1, 4), ("Normal", 0, 4), ("Normal", 1, 4)
     ]
+    from importlib.metadata import version
+
+    assert {(r["mujoco_version"], r["torch_version"]) for r in rows} == {(version("mujoco"), version("torch"))}
 
 
 def test_killed_sweep_resumes_and_loses_nothing(tmp_path):

@@ -407,12 +407,19 @@ def _summarize_group(
 
 
 def sweep_settings(df: "pd.DataFrame") -> dict[str, str]:
-    """The controller settings of a sweep as display strings; several values are joined with ', '."""
+    """The controller settings of a sweep, then the package versions its rows record (rows written
+    before versions were recorded have none), as display strings; several values are joined with ', '."""
+    from ..versions import VERSION_COLUMNS
+
     out = {}
     for col in ("N", "H", "lambda", "backend", "weighting", "nominal_mode", "max_steps", "batch_size"):
         if col in df:
             values = sorted({str(v) for v in df[col].dropna().tolist()})
             out[col] = ", ".join(values) if values else "-"
+    for col, dist in VERSION_COLUMNS.items():
+        values = sorted({str(v) for v in df[col].dropna().tolist() if str(v)}) if col in df else []
+        if values:
+            out[dist] = ", ".join(values)
     return out
 
 
@@ -485,6 +492,14 @@ def timing_notes(settings: dict[str, str]) -> list[str]:
     return notes
 
 
+def version_notes(settings: dict[str, str]) -> list[str]:
+    """A warning for each package whose version differs between the rows (settings: :func:`sweep_settings`)."""
+    from ..versions import VERSION_COLUMNS
+
+    return [f"Mixed {dist} versions ({settings[dist]}): the cells pool episodes of different releases."
+            for dist in VERSION_COLUMNS.values() if "," in settings.get(dist, "")]
+
+
 def format_tables(
     summary: "pd.DataFrame", *, settings: dict[str, str] | None = None, source: str | None = None, ci: bool = True
 ) -> str:
@@ -504,7 +519,7 @@ def format_tables(
         "`-`: undefined.",
         "",
     ]
-    for note in timing_notes(settings or {}):
+    for note in timing_notes(settings or {}) + version_notes(settings or {}):
         parts += [note, ""]
     for task in ordered(summary["task"], TASK_ORDER):
         n = summary.loc[summary["task"] == task, "n"]
