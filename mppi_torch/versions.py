@@ -1,7 +1,7 @@
 """The installed versions of the packages a result depends on, recorded with every episode row.
 
 A physics-engine release can move the numbers of an episode (MuJoCo 4.1, for one, dropped the geom
-solmix and rewrote CPU stepping), so a report says which versions produced it, and when a sweep
+solmix and changed CPU stepping), so a report says which versions produced it, and when a sweep
 mixes several.
 """
 

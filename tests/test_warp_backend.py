@@ -251,7 +251,6 @@ import torch
 from mppi_torch.app import compose_config
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
-from mppi_torch.tasks.cost import LocomotionCost
 sys.path.insert(0, sys.argv[1])
 from rollout_inputs import rollout_inputs
 
