@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
-# Stage the device machine's missing packages as one xz-compressed site directory in 3 chunks.
+# Stage the device machine's missing packages as one xz-compressed site directory in chunks.
 #
 #   bash bench/stage_site.sh            # here, in the project root; about 3 minutes on 2 cores
 #
 # ../shared/device/stage-wheels ships the wheels themselves: 165 MB in 56 MiB chunks, which leaves a
-# call under the device tool's 64 MiB only while this repo stays under ~8 MB, and no room for the kernel
-# cache beside the last chunk. Unpacked and xz-compressed
-# (warp's examples and tests left out) the same packages are 111 MB, so 3 chunks of 37 MB fit. The
-# kernel cache (.warpcache/, 10 MB) no longer fits beside a chunk since the tracked tree passed 17 MB
-# (session 8: 20 MB), so it travels in a call of its own. Calls on the device machine, back to back:
+# call under the device tool's 64 MiB only while this repo stays under ~8 MB. Unpacked and
+# xz-compressed (warp's examples and tests left out) the same packages are 111 MB. Each chunk travels
+# with the whole tracked tree (31 MiB in session 13, mostly the report PNGs and SVGs under
+# docs/results), so the number of chunks is chosen here from the tree's size: 3 chunks of 37 MB fit
+# until session 12, 4 are needed since. The kernel cache (.warpcache/, 10 MB) travels in a call of
+# its own. Calls on the device machine, back to back (the script prints them):
 #   0: carry [".warpcache"]  mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
 #   1: carry [".whl1"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/
-#   2: carry [".whl2"]  cp .whl2/* /tmp/stage/
-#   3: carry [".whl3"]  cp .whl3/* /tmp/stage/ && mkdir -p /tmp/site &&
-#      cat /tmp/stage/sx0* | xz -dc -T0 | tar xf - -C /tmp/site &&
+#   i: carry [".whl<i>"]  cp .whl<i>/* /tmp/stage/
+#   last: carry [".whl<last>"]  cp .whl<last>/* /tmp/stage/ && mkdir -p /tmp/site &&
+#      cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site &&
 #      export PYTHONPATH=/tmp/site:$PWD WARP_CACHE_RESTORED=1 && ...
 set -euo pipefail
 cd "$(git rev-parse --show-toplevel)"
@@ -31,9 +32,20 @@ python3 -m pip wheel -q --no-deps -w "$work/w" "antlr4-python3-runtime==4.9.3" >
 for wheel in "$work"/w/*.whl; do unzip -q -o "$wheel" -d "$work/site"; done
 rm -rf "$work/site/warp/examples" "$work/site/warp/tests"
 tar cf - -C "$work/site" . | xz -T2 -6 > "$work/site.tar.xz"
-(cd "$work" && split -n 3 -d site.tar.xz sx)
-for i in 1 2 3; do
-  rm -rf ".whl$i" && mkdir ".whl$i" && mv "$work/sx0$((i - 1))" ".whl$i/"
+# what travels beside a chunk: the tracked tree; 4 MiB of the 64 are kept free for what grows meanwhile
+tree_bytes=$(git ls-files -z | xargs -0 stat -c %s | awk '{s += $1} END {print s}')
+room=$(( (60 << 20) - tree_bytes ))
+[ "$room" -gt $(( 8 << 20 )) ] || { echo "the tracked tree ($(( tree_bytes >> 20 )) MiB) leaves no room for a chunk under 64 MiB" >&2; exit 1; }
+site_bytes=$(stat -c %s "$work/site.tar.xz")
+chunks=$(( (site_bytes + room - 1) / room ))
+rm -rf .whl[0-9]*
+(cd "$work" && split -n "$chunks" -d -a 2 site.tar.xz sx)
+for i in $(seq 1 "$chunks"); do
+  mkdir ".whl$i" && mv "$work/sx$(printf %02d $((i - 1)))" ".whl$i/"
   grep -qx "/.whl$i/" .git/info/exclude 2>/dev/null || echo "/.whl$i/" >> .git/info/exclude
 done
-echo "staged $(du -h "$work/site.tar.xz" | cut -f1) in .whl1 .whl2 .whl3; sha256 $(sha256sum "$work/site.tar.xz" | cut -c1-16)"
+echo "staged $(du -h "$work/site.tar.xz" | cut -f1) in $chunks chunks (tree $(( tree_bytes >> 20 )) MiB); sha256 $(sha256sum "$work/site.tar.xz" | cut -c1-16)"
+echo "device calls, back to back:"
+echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
+for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* /tmp/stage/"; done
+echo "  carry [\".whl$chunks\"]  cp .whl$chunks/* /tmp/stage/ && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && ..."
