@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
 #   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final
-# Expects the packages unpacked into /tmp/site (bench/stage_site.sh: the 3 calls). Each stage fits one
+# Expects the packages unpacked into /tmp/site (bench/stage_site.sh prints the calls). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
 #   together: the paper grid and the sample-efficiency sweep side by side in one process
