@@ -8,8 +8,10 @@
 # xz-compressed (warp's examples and tests left out) the same packages are 111 MB. Each chunk travels
 # with the whole tracked tree (31 MiB in session 13, mostly the report PNGs and SVGs under
 # docs/results), so the number of chunks is chosen here from the tree's size: 3 chunks of 37 MB fit
-# until session 12, 4 are needed since. The kernel cache (.warpcache/, 10 MB) travels in a call of
-# its own. Calls on the device machine, back to back (the script prints them):
+# until session 12, 4 are needed since. The kernel cache (.warpcache/: 3 MB from bench/aot_kernels.py,
+# 10 MB once a GPU machine's modules are merged in) travels in a call of
+# its own, or beside the first chunk. Calls on the device machine, back to back once the first has
+# found a machine (the script prints them):
 #   0: carry [".warpcache"]  mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
 #   1: carry [".whl1"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/
 #   i: carry [".whl<i>"]  cp .whl<i>/* /tmp/stage/
@@ -45,7 +47,7 @@ for i in $(seq 1 "$chunks"); do
   grep -qx "/.whl$i/" .git/info/exclude 2>/dev/null || echo "/.whl$i/" >> .git/info/exclude
 done
 echo "staged $(du -h "$work/site.tar.xz" | cut -f1) in $chunks chunks (tree $(( tree_bytes >> 20 )) MiB); sha256 $(sha256sum "$work/site.tar.xz" | cut -c1-16)"
-echo "device calls, back to back:"
+echo "device calls, back to back (make the first alone: on a refused start the others would each ask for a machine again):"
 echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
 for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* /tmp/stage/"; done
 echo "  carry [\".whl$chunks\"]  cp .whl$chunks/* /tmp/stage/ && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && ..."
