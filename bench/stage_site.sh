@@ -8,16 +8,10 @@
 # xz-compressed (warp's examples and tests left out) the same packages are 111 MB. Each chunk travels
 # with the whole tracked tree (31 MiB in session 13, mostly the report PNGs and SVGs under
 # docs/results), so the number of chunks is chosen here from the tree's size: 3 chunks of 37 MB fit
-# until session 12, 4 are needed since. The kernel cache (.warpcache/: 3 MB from bench/aot_kernels.py,
-# 10 MB once a GPU machine's modules are merged in) travels in a call of
-# its own, or beside the first chunk. Calls on the device machine, back to back once the first has
-# found a machine (the script prints them):
-#   0: carry [".warpcache"]  mkdir -p ~/.cache && tar xzf .warpcache/warp_cache.tgz -C ~/.cache
-#   1: carry [".whl1"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/
-#   i: carry [".whl<i>"]  cp .whl<i>/* /tmp/stage/
-#   last: carry [".whl<last>"]  cp .whl<last>/* /tmp/stage/ && mkdir -p /tmp/site &&
-#      cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site &&
-#      export PYTHONPATH=/tmp/site:$PWD WARP_CACHE_RESTORED=1 && ...
+# until session 12, 4 are needed since. The kernel cache from bench/aot_kernels.py
+# (.warpcache/warp_cache.tgz, 3 MB), when present, rides with the first chunk where it fits the
+# limit's margin, else in a call of its own. The script prints the device calls; make the first alone and the rest back to back once it
+# has found a machine (on a refused start each of the others would ask for a machine again).
 set -euo pipefail
 cd "$(git rev-parse --show-toplevel)"
 work=${TMPDIR:-/tmp}/stage-site
@@ -35,19 +29,29 @@ for wheel in "$work"/w/*.whl; do unzip -q -o "$wheel" -d "$work/site"; done
 rm -rf "$work/site/warp/examples" "$work/site/warp/tests"
 tar cf - -C "$work/site" . | xz -T2 -6 > "$work/site.tar.xz"
 # what travels beside a chunk: the tracked tree; 4 MiB of the 64 are kept free for what grows meanwhile
+limit=$(( 64 << 20 ))
 tree_bytes=$(git ls-files -z | xargs -0 stat -c %s | awk '{s += $1} END {print s}')
-room=$(( (60 << 20) - tree_bytes ))
+room=$(( limit - (4 << 20) - tree_bytes ))
 [ "$room" -gt $(( 8 << 20 )) ] || { echo "the tracked tree ($(( tree_bytes >> 20 )) MiB) leaves no room for a chunk under 64 MiB" >&2; exit 1; }
 site_bytes=$(stat -c %s "$work/site.tar.xz")
 chunks=$(( (site_bytes + room - 1) / room ))
-rm -rf .whl[0-9]*
+cache=.warpcache/warp_cache.tgz
+cache_bytes=$( [ -f "$cache" ] && stat -c %s "$cache" || echo 0)
+rm -rf .whl[0-9]*  # ignored by .gitignore's .whl*/
 (cd "$work" && split -n "$chunks" -d -a 2 site.tar.xz sx)
 for i in $(seq 1 "$chunks"); do
   mkdir ".whl$i" && mv "$work/sx$(printf %02d $((i - 1)))" ".whl$i/"
-  grep -qx "/.whl$i/" .git/info/exclude 2>/dev/null || echo "/.whl$i/" >> .git/info/exclude
 done
 echo "staged $(du -h "$work/site.tar.xz" | cut -f1) in $chunks chunks (tree $(( tree_bytes >> 20 )) MiB); sha256 $(sha256sum "$work/site.tar.xz" | cut -c1-16)"
-echo "device calls, back to back (make the first alone: on a refused start the others would each ask for a machine again):"
-echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
+echo "device calls: the first alone, the rest back to back once it has found a machine:"
+restore_cache="mkdir -p ~/.cache && tar xzf $cache -C ~/.cache"
+if [ "$cache_bytes" -eq 0 ]; then
+  echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
+elif [ $(( tree_bytes + site_bytes / chunks + 1 + cache_bytes )) -lt "$limit" ]; then
+  echo "  carry [\".whl1\", \".warpcache\"]  $restore_cache && mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
+else
+  echo "  carry [\".warpcache\"]  $restore_cache"
+  echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
+fi
 for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* /tmp/stage/"; done
 echo "  carry [\".whl$chunks\"]  cp .whl$chunks/* /tmp/stage/ && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && ..."
