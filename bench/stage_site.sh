@@ -7,8 +7,8 @@
 # call under the device tool's 64 MiB only while this repo stays under ~8 MB. Unpacked and
 # xz-compressed (warp's examples and tests left out) the same packages are 111 MB. Each chunk travels
 # with the whole tracked tree (31 MiB in session 13, mostly the report PNGs and SVGs under
-# docs/results), so the number of chunks is chosen here from the tree's size: 3 chunks of 37 MB fit
-# until session 12, 4 are needed since. The kernel cache from bench/aot_kernels.py
+# docs/results; 21 MiB once session 14 stopped keeping the SVGs there), so the number of chunks is
+# chosen here from the tree's size: 3 chunks of 37 MB fit up to a 24 MiB tree. The kernel cache from bench/aot_kernels.py
 # (.warpcache/warp_cache.tgz, 3 MB), when present, rides with the first chunk where it fits the
 # limit's margin, else in a call of its own. The script prints the device calls; make the first alone and the rest back to back once it
 # has found a machine (on a refused start each of the others would ask for a machine again).
