@@ -5,13 +5,12 @@
 #
 # ../shared/device/stage-wheels ships the wheels themselves: 165 MB in 56 MiB chunks, which leaves a
 # call under the device tool's 64 MiB only while this repo stays under ~8 MB. Unpacked and
-# xz-compressed (warp's examples and tests left out) the same packages are 111 MB. Each chunk travels
-# with the whole tracked tree (31 MiB in session 13, mostly the report PNGs and SVGs under
-# docs/results; 21 MiB once session 14 stopped keeping the SVGs there), so the number of chunks is
-# chosen here from the tree's size: 3 chunks of 37 MB fit up to a 24 MiB tree. The kernel cache from bench/aot_kernels.py
-# (.warpcache/warp_cache.tgz, 3 MB), when present, rides with the first chunk where it fits the
-# limit's margin, else in a call of its own. The script prints the device calls; make the first alone and the rest back to back once it
-# has found a machine (on a refused start each of the others would ask for a machine again).
+# xz-compressed (warp's examples and tests left out) the same packages are 111 MB. Every call also
+# carries the whole tracked tree, so the number of chunks is worked out here from the tree's size
+# (3 with session 14's 21 MiB tree). The kernel cache from bench/aot_kernels.py
+# (.warpcache/warp_cache.tgz, 3 MB), when present, rides with the first chunk where it fits, else in
+# a call of its own. The script prints the device calls: make the first alone, and the rest back to
+# back once it has found a machine (after a refused start each of the others would ask for one again).
 set -euo pipefail
 cd "$(git rev-parse --show-toplevel)"
 work=${TMPDIR:-/tmp}/stage-site
@@ -47,7 +46,7 @@ echo "device calls: the first alone, the rest back to back once it has found a m
 restore_cache="mkdir -p ~/.cache && tar xzf $cache -C ~/.cache"
 if [ "$cache_bytes" -eq 0 ]; then
   echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
-elif [ $(( tree_bytes + site_bytes / chunks + 1 + cache_bytes )) -lt "$limit" ]; then
+elif [ $(( tree_bytes + (site_bytes + chunks - 1) / chunks + cache_bytes )) -lt "$limit" ]; then
   echo "  carry [\".whl1\", \".warpcache\"]  $restore_cache && mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
 else
   echo "  carry [\".warpcache\"]  $restore_cache"
