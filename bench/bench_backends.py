@@ -39,6 +39,7 @@ from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
+from mppi_torch.versions import installed_versions
 
 from rollout_inputs import rollout_inputs
 from timing import keep_warp_logs_off_stdout, median_seconds
@@ -170,6 +171,7 @@ def main() -> None:
                 print(json.dumps(points[-1]), flush=True)
     print(json.dumps({
         "bench": "backends", "task": args.task, "cpus": os.cpu_count(), "mujoco": mujoco.__version__,
+        **installed_versions(),  # which mujoco-warp ran matters: /tmp/site_alt can put another ahead of /tmp/site
         "gpu": torch.cuda.get_device_name() if torch.cuda.is_available() else None, "points": points,
     }, indent=1))
 

@@ -44,3 +44,17 @@ def test_samplers_bench_without_cuda_says_so():
     proc = subprocess.run([sys.executable, "bench_samplers.py", "--device", "cuda"], cwd=BENCH, capture_output=True,
                           text=True, timeout=300)
     assert proc.returncode != 0 and "needs CUDA" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_backends_bench_records_which_engine_versions_ran():
+    from importlib.metadata import version
+
+    proc = subprocess.run([sys.executable, "bench_backends.py", "--backends", "cpu", "--task", "walk_straight",
+                           "--samples", "4", "--horizon", "6", "--repeats", "1"],
+                          cwd=BENCH, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    # one JSON line per point as it finishes, then the whole result (indented) at the end
+    point = json.loads(proc.stdout.splitlines()[0])
+    result = json.loads(proc.stdout[proc.stdout.index("\n{\n") + 1:])
+    assert result["points"] == [point] and point["N"] == 4 and point["H"] == 6 and point["iteration_ms"] > 0
+    assert result["mujoco_warp_version"] == version("mujoco-warp") and result["warp_version"] == version("warp-lang")
