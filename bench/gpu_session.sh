@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GPU work of a session on the device machine, in stages; each writes its logs/JSON under $OUT.
-#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final
+#   bash bench/gpu_session.sh tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final|mjw_compare
 # Expects the packages unpacked into /tmp/site (bench/stage_site.sh prints the calls). Each stage fits one
 # device call (< 10 min); a sweep stage killed by the limit resumes when run again. A cold machine
 # first compiles MuJoCo Warp's kernels for 2+ minutes (docs/results/h100_session2).
@@ -14,6 +14,7 @@
 #   in_turn:  EXPERIMENTS one after another (each one's jobs on streams) while DEADLINE allows
 #   (EXTRA: overrides added to every job of together/in_turn, e.g. EXTRA="seed=10 disturbance.friction_scale=0.05,0.1")
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
+#   mjw_compare: bench_backends at N = 1024 and 16384 (SAMPLES) on the staged mujoco-warp, then on /tmp/site_alt's
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
 OUT=${OUT:-/tmp/out}
@@ -114,5 +115,15 @@ case "${1:-}" in
     ;;
   paper_tests) EXPERIMENTS=paper_batched beside_tests bash "$0" together ;;  # the paper grid, 3 jobs on streams
   final) beside_tests sweep robustness_batched robustness_batched ;;
-  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final" >&2; exit 2 ;;
+  mjw_compare)  # the staged mujoco-warp against the one in /tmp/site_alt (ALT_MUJOCO_WARP in stage_site.sh), in turn
+    for site in base alt; do
+      path=/tmp/site:$PWD; [ "$site" = alt ] && path=/tmp/site_alt:$path
+      [ "$site" = base ] || [ -d /tmp/site_alt ] || { echo "no /tmp/site_alt: stage with ALT_MUJOCO_WARP" >&2; break; }
+      (cd bench && PYTHONPATH=$path timeout "$(limit "${COMPARE_TIMEOUT:-200}")" python bench_backends.py --backends warp \
+         --samples "${SAMPLES:-1024,16384}" --horizon 40 --variants default --repeats 5 --eager-max 0 --kernel-names-at 1024) \
+         > "$OUT/bench_mjw_$site.json" 2> "$OUT/bench_mjw_$site.err"
+      tail -n 2 "$OUT/bench_mjw_$site.err"
+    done
+    ;;
+  *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final|mjw_compare" >&2; exit 2 ;;
 esac

@@ -41,6 +41,29 @@ rm -rf .whl[0-9]*  # ignored by .gitignore's .whl*/
 for i in $(seq 1 "$chunks"); do
   mkdir ".whl$i" && mv "$work/sx$(printf %02d $((i - 1)))" ".whl$i/"
 done
+# ALT_MUJOCO_WARP=4.1.0: a second mujoco-warp (pure Python, 2 MB packed) for /tmp/site_alt, put ahead of
+# /tmp/site on PYTHONPATH by `gpu_session.sh mjw_compare`, so one machine times both releases on the same
+# MuJoCo and Warp; with its kernels when .warpcache_alt/warp_cache.tgz exists (bench/aot_kernels.py run
+# with the alternative first on PYTHONPATH). Both ride with the last chunk, the call with most room.
+rm -rf .whl_alt
+alt_unpack=""
+if [ -n "${ALT_MUJOCO_WARP:-}" ]; then
+  mkdir -p "$work/alt/site" .whl_alt
+  python3 -m pip download -q --no-deps --only-binary=:all: -d "$work/alt" "mujoco-warp==$ALT_MUJOCO_WARP"
+  unzip -q -o "$work"/alt/*.whl -d "$work/alt/site"
+  tar cf - -C "$work/alt/site" . | xz -T2 -6 > .whl_alt/site_alt.tar.xz
+  alt_unpack=" && mkdir -p /tmp/site_alt && xz -dc .whl_alt/site_alt.tar.xz | tar xf - -C /tmp/site_alt"
+  if [ -f .warpcache_alt/warp_cache.tgz ]; then
+    cp .warpcache_alt/warp_cache.tgz .whl_alt/warp_cache_alt.tgz
+    alt_unpack="$alt_unpack && tar xzf .whl_alt/warp_cache_alt.tgz -C ~/.cache"
+  else
+    echo "no .warpcache_alt/warp_cache.tgz: the device compiles mujoco-warp $ALT_MUJOCO_WARP's kernels itself (minutes)" >&2
+  fi
+  last_bytes=$(( tree_bytes + (site_bytes + chunks - 1) / chunks + $(du -cb .whl_alt | tail -1 | cut -f1) ))
+  [ "$chunks" -gt 1 ] && [ "$last_bytes" -lt "$limit" ] || {
+    echo "mujoco-warp $ALT_MUJOCO_WARP does not fit beside the last chunk ($(( last_bytes >> 20 )) MiB of 64)" >&2; exit 1; }
+  echo "mujoco-warp $ALT_MUJOCO_WARP in .whl_alt ($(du -sh .whl_alt | cut -f1)), carried with the last chunk"
+fi
 echo "staged $(du -h "$work/site.tar.xz" | cut -f1) in $chunks chunks (tree $(( tree_bytes >> 20 )) MiB); sha256 $(sha256sum "$work/site.tar.xz" | cut -c1-16)"
 echo "device calls: the first alone, the rest back to back once it has found a machine:"
 restore_cache="mkdir -p ~/.cache && tar xzf $cache -C ~/.cache"
@@ -53,4 +76,5 @@ else
   echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
 fi
 for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* /tmp/stage/"; done
-echo "  carry [\".whl$chunks\"]  cp .whl$chunks/* /tmp/stage/ && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && ..."
+alt_carry=""; [ -n "$alt_unpack" ] && alt_carry=", \".whl_alt\""
+echo "  carry [\".whl$chunks\"$alt_carry]  cp .whl$chunks/* /tmp/stage/$alt_unpack && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && ..."
