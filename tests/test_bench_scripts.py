@@ -58,3 +58,14 @@ def test_backends_bench_records_which_engine_versions_ran():
     result = json.loads(proc.stdout[proc.stdout.index("\n{\n") + 1:])
     assert result["points"] == [point] and point["N"] == 4 and point["H"] == 6 and point["iteration_ms"] > 0
     assert result["mujoco_warp_version"] == version("mujoco-warp") and result["warp_version"] == version("warp-lang")
+
+
+def test_step_launches_counts_a_real_step_on_warps_cpu_device():
+    from importlib.metadata import version
+
+    result = bench_json("step_launches.py", "--task", "walk_straight", "--samples", "2", "--horizon", "3")
+    assert result["mujoco_warp_version"] == version("mujoco-warp") and result["nv"] == 18
+    # a second Newton iteration launches the iteration's kernels once more, and nothing else
+    assert result["per_newton_iteration"] == sum(result["per_iteration_kernels"].values()) >= 1
+    assert result["launches_at_2_iterations"] == result["launches_at_1_iteration"] + result["per_newton_iteration"]
+    assert result["outside_the_solver"] + 16 * result["per_newton_iteration"] == result["gpu_step_estimate"]
