@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from collections import Counter
 
 import torch
@@ -37,7 +38,7 @@ NEWTON_ITERATIONS_ON_THE_GPU = 16  # per step on the stairs at N = 1024 (docs/re
 
 
 def count_launches(step) -> Counter:
-    """Kernel name -> launches while `step()` runs (every launch goes through warp's context.launch)."""
+    """Kernel name -> launches on a non-empty grid while `step()` runs (all go through warp's context.launch)."""
     import warp as wp
     import warp._src.context as ctx
 
@@ -45,7 +46,10 @@ def count_launches(step) -> Counter:
     real_launch = ctx.launch
 
     def counting_launch(kernel, *args, **kwargs):
-        counts[kernel.key.split("(")[0]] += 1
+        dim = kwargs.get("dim", args[0] if args else 1)
+        # warp returns before dispatch on an empty grid (no kernel runs on the GPU either)
+        if math.prod(dim if isinstance(dim, (tuple, list)) else (dim,)) > 0:
+            counts[kernel.key.split("(")[0]] += 1
         return real_launch(kernel, *args, **kwargs)
 
     ctx.launch, wp.launch = counting_launch, counting_launch
