@@ -97,7 +97,7 @@ def main() -> None:
         "per_newton_iteration": two - one, "outside_the_solver": outside,
         "gpu_step_estimate": outside + NEWTON_ITERATIONS_ON_THE_GPU * (two - one),
         "per_iteration_kernels": dict(per_iteration.most_common()),
-        "top_kernels_at_1_iteration": dict(per_cap[1].most_common(15)),
+        "kernels_at_1_iteration": dict(per_cap[1].most_common()),
     }, indent=1))
 
 
