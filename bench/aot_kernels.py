@@ -22,28 +22,17 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from warp_launch_hook import hook_launches
+
 
 def record_cuda_variants() -> tuple[set, Callable[[], None]]:
-    """Wrap wp.launch so each launch records (module, the block_dim a CUDA launch would use)."""
-    import warp as wp
-    import warp._src.context as ctx
-
+    """Record each launch's (module, the block_dim a CUDA launch would use); returns them and the undo."""
     seen: set = set()
-    real_launch = ctx.launch
 
-    def recording_launch(kernel, *args, **kwargs):
-        block_dim = kwargs.get("block_dim")
+    def record(kernel, *args, block_dim=None, **kwargs):
         seen.add((kernel.module, 256 if block_dim is None or block_dim <= 0 else int(block_dim)))
-        return real_launch(kernel, *args, **kwargs)
 
-    ctx.launch = recording_launch
-    wp.launch = recording_launch
-
-    def restore() -> None:
-        ctx.launch = real_launch
-        wp.launch = real_launch
-
-    return seen, restore
+    return seen, hook_launches(record)
 
 
 def run_tasks(tasks: list[str], samples: int, horizon: int, steps: int) -> None:

@@ -33,30 +33,25 @@ from mppi_torch.versions import installed_versions
 
 from rollout_inputs import rollout_inputs
 from timing import keep_warp_logs_off_stdout
+from warp_launch_hook import hook_launches
 
 NEWTON_ITERATIONS_ON_THE_GPU = 16  # per step on the stairs at N = 1024 (docs/results/solver_iterations)
 
 
 def count_launches(step) -> Counter:
-    """Kernel name -> launches on a non-empty grid while `step()` runs (all go through warp's context.launch)."""
-    import warp as wp
-    import warp._src.context as ctx
-
+    """Kernel name -> launches on a non-empty grid while `step()` runs."""
     counts: Counter = Counter()
-    real_launch = ctx.launch
 
-    def counting_launch(kernel, *args, **kwargs):
-        dim = kwargs.get("dim", args[0] if args else 1)
+    def count(kernel, dim=1, *args, **kwargs):
         # warp returns before dispatch on an empty grid (no kernel runs on the GPU either)
         if math.prod(dim if isinstance(dim, (tuple, list)) else (dim,)) > 0:
             counts[kernel.key.split("(")[0]] += 1
-        return real_launch(kernel, *args, **kwargs)
 
-    ctx.launch, wp.launch = counting_launch, counting_launch
+    restore = hook_launches(count)
     try:
         step()
     finally:
-        ctx.launch, wp.launch = real_launch, real_launch
+        restore()
     return counts
 
 
@@ -78,13 +73,11 @@ def main() -> None:
     qpos0, qvel0, controls, cost = rollout_inputs(cfg, model, 1, args.samples, args.horizon, like)
     backend = WarpRolloutBackend(model, 1, args.samples, args.horizon, device="cpu")
     backend.rollout_costs(qpos0, qvel0, torch.tensor(controls, **like), cost)  # leaves d at the rollouts' end
-    default_iterations = backend.m.opt.iterations
 
     per_cap = {}
     for cap in (1, 2):
         backend.m.opt.iterations = cap
         per_cap[cap] = count_launches(lambda: mjw.step(backend.m, backend.d))
-    backend.m.opt.iterations = default_iterations
     backend.check_overflow()
     backend.close()
 

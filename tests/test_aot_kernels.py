@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import sys
 import tarfile
 from pathlib import Path
 
@@ -10,7 +11,10 @@ import pytest
 
 wp = pytest.importorskip("warp")
 
-_spec = importlib.util.spec_from_file_location("aot_kernels", Path(__file__).parents[1] / "bench" / "aot_kernels.py")
+BENCH = Path(__file__).parents[1] / "bench"
+if str(BENCH) not in sys.path:  # the bench scripts import their shared helpers (warp_launch_hook) as siblings
+    sys.path.insert(0, str(BENCH))
+_spec = importlib.util.spec_from_file_location("aot_kernels", BENCH / "aot_kernels.py")
 aot = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(aot)
 
