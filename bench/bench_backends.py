@@ -170,7 +170,7 @@ def main() -> None:
                                           with_kernel_names=N == args.kernel_names_at))
                 print(json.dumps(points[-1]), flush=True)
     print(json.dumps({
-        "bench": "backends", "task": args.task, "cpus": os.cpu_count(), "mujoco": mujoco.__version__,
+        "bench": "backends", "task": args.task, "cpus": os.cpu_count(),
         **installed_versions(),  # which mujoco-warp ran matters: /tmp/site_alt can put another ahead of /tmp/site
         "gpu": torch.cuda.get_device_name() if torch.cuda.is_available() else None, "points": points,
     }, indent=1))

@@ -30,6 +30,7 @@ from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
 from mppi_torch.tasks.cost import LocomotionCost
 from mppi_torch.tasks.tracker import WaypointTracker
+from mppi_torch.versions import installed_versions
 
 
 
@@ -103,7 +104,7 @@ def main() -> None:
     print(json.dumps({
         "bench": "cpu_backend",
         "machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(), "nthread": args.nthread},
-        "task": args.task, "N": N, "H": H, "repeats": args.repeats, "mujoco": mujoco.__version__,
+        "task": args.task, "N": N, "H": H, "repeats": args.repeats, **installed_versions(),
         "raw_rollout": {"ms": raw_s * 1e3, "world_steps_per_s": steps / raw_s},
         "backend_states": {"ms": states_s * 1e3, "world_steps_per_s": steps / states_s, "overhead_vs_raw": states_s / raw_s - 1},
         "backend_costs": {"ms": costs_s * 1e3, "world_steps_per_s": steps / costs_s, "overhead_vs_raw": costs_s / raw_s - 1},
