@@ -141,8 +141,13 @@ def _contact_model(model: "mujoco.MjModel", foot_geoms: np.ndarray, contact_heig
         return model
     import copy
 
+    import mujoco
+
     wide = copy.copy(model)
     wide.geom_margin[foot_geoms] = np.maximum(wide.geom_margin[foot_geoms], contact_height)
+    # the midphase's bounding volumes were compiled with the old margins and would drop the
+    # widened pairs; the broadphase reads geom_margin at run time
+    wide.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
     return wide
 
 

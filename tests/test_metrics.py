@@ -104,11 +104,14 @@ def test_standing_still_has_no_slip(flat_model):
     assert foot_slip(flat_model, translating_qpos(stance_height(flat_model), 0.0, 20)).total == 0.0
 
 
-def test_contact_height_widens_what_counts_as_contact(flat_model):
-    hover = translating_qpos(stance_height(flat_model) + PENETRATION + 0.005, 0.1, 11)  # feet 5 mm up
+@pytest.mark.parametrize("hover_height", [0.005, 0.05])
+def test_contact_height_widens_what_counts_as_contact(flat_model, hover_height):
+    hover = translating_qpos(stance_height(flat_model) + PENETRATION + hover_height, 0.1, 11)
     assert foot_slip(flat_model, hover).total == 0.0
-    assert foot_slip(flat_model, hover, contact_height=0.01).total == pytest.approx(4 * 0.01, rel=1e-6)
+    assert foot_slip(flat_model, hover, contact_height=2 * hover_height).total == pytest.approx(4 * 0.01, rel=1e-6)
+    assert foot_slip(flat_model, hover, contact_height=0.5 * hover_height).total == 0.0
     assert flat_model.geom_margin.max() < 0.01  # the caller's model is left alone
+    assert flat_model.opt.disableflags == 0
 
 
 def test_diverged_rows_count_as_no_contact(flat_model):
