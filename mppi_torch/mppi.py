@@ -84,7 +84,10 @@ class MPPIController:
     trajectories, u_bar <- u_bar + sum_k w_k (u_k - u_bar). For the Normal sampler without
     clipping this is exactly eq. 3's u_bar + sum_k w_k eps_k.
     nominal_mode 'knots': the nominal lives in knot space (B, K, m); the update averages the
-    perturbed knots and the shift re-reads the knots off the shifted trajectory.
+    perturbed knots, and the warm start is the least-squares fit of the knots to the shifted
+    (clipped) trajectory. Re-reading the knot steps instead would make this mode the trajectory
+    mode again (the bases are linear), and for Bezier it would replace the control points by
+    points of the curve, which shrinks the nominal each iteration.
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
@@ -98,7 +101,7 @@ class MPPIController:
         H, m = self.sampler.horizon, self.sampler.action_dim
         trajectory = torch.as_tensor(initial).expand(batch_size, H, m).clone()
         trajectory = self.sampler.clip(trajectory)
-        self.nominal = self.sampler.knots_of(trajectory) if self.config.nominal_mode == "knots" else trajectory
+        self.nominal = self.sampler.fit_knots(trajectory) if self.config.nominal_mode == "knots" else trajectory
 
     def nominal_trajectory(self) -> torch.Tensor:
         """The nominal as a clipped (B, H, m) trajectory."""
@@ -116,7 +119,8 @@ class MPPIController:
     def update(self, batch: SampleBatch, costs: torch.Tensor, active: torch.Tensor | None = None) -> torch.Tensor:
         """Weight the samples by their costs (B, N), update and shift the nominal.
 
-        active: optional (B,) bool; inactive controllers (finished episodes) keep their nominal.
+        active: optional (B,) bool; inactive controllers (finished episodes), and rows with no
+        finite cost, skip the weighted update; their nominal is still shifted by one step.
         Returns the updated trajectory's first action (B, m), to be applied to the plant.
         """
         self._require_reset()
@@ -127,7 +131,7 @@ class MPPIController:
             updated = self.nominal + weighted_mean(weights, batch.knots - self.nominal.unsqueeze(1))
             updated = torch.where(keep[:, None, None], self.nominal, updated)
             trajectory = self.sampler.clip(self.sampler.interpolate(updated))
-            self.nominal = self.sampler.knots_of(shift_trajectory(trajectory))
+            self.nominal = self.sampler.fit_knots(shift_trajectory(trajectory))
         else:
             trajectory = self.nominal + weighted_mean(weights, batch.controls - self.nominal.unsqueeze(1))
             trajectory = self.sampler.clip(torch.where(keep[:, None, None], self.nominal, trajectory))

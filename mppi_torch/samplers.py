@@ -165,7 +165,7 @@ class Sampler(nn.Module):
     """Base class: a fixed (H, K) basis, the knot steps, per-joint noise scale and actuator limits.
 
     Buffers (move with ``.to(device, dtype)``): ``basis`` (H, K), ``knot_index`` (K,) long,
-    ``sigma`` (m,), ``u_min`` (m,), ``u_max`` (m,).
+    ``basis_pinv`` (K, H), ``sigma`` (m,), ``u_min`` (m,), ``u_max`` (m,).
     """
 
     name: str = "sampler"
@@ -193,6 +193,8 @@ class Sampler(nn.Module):
             raise ValueError(f"u_min must be <= u_max elementwise, got u_min={u_min_t.tolist()} u_max={u_max_t.tolist()}")
         self.register_buffer("basis", torch.as_tensor(basis, dtype=torch.float64))
         self.register_buffer("knot_index", torch.as_tensor(knot_index, dtype=torch.long))
+        # float64 pseudo-inverse: the bases are full column rank (K <= H distinct knot steps)
+        self.register_buffer("basis_pinv", torch.linalg.pinv(self.basis))
         self.register_buffer("sigma", sigma_t)
         self.register_buffer("u_min", u_min_t)
         self.register_buffer("u_max", u_max_t)
@@ -230,6 +232,15 @@ class Sampler(nn.Module):
     def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
         """Nominal knot values read off a trajectory: (..., H, m) -> (..., K, m)."""
         return trajectory.index_select(-2, self.knot_index)
+
+    def fit_knots(self, trajectory: torch.Tensor) -> torch.Tensor:
+        """Least-squares knots of a trajectory, argmin_P |basis @ P - u|: (..., H, m) -> (..., K, m).
+
+        Exact for trajectories the basis can represent; unlike `knots_of` it also recovers Bezier
+        control points (which the curve does not pass through).
+        """
+        fit = self.basis_pinv.to(trajectory.dtype)
+        return torch.einsum("kh,...hm->...km", fit, trajectory)
 
     def interpolate(self, knots: torch.Tensor) -> torch.Tensor:
         """Knot values to the full (unclipped) trajectory: (..., K, m) -> (..., H, m)."""
@@ -301,6 +312,9 @@ class NormalSampler(Sampler):
         return knots  # identity basis: skip the matmul
 
     def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
+        return trajectory
+
+    def fit_knots(self, trajectory: torch.Tensor) -> torch.Tensor:
         return trajectory
 
 

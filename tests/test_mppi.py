@@ -85,13 +85,54 @@ def test_update_lowers_the_cost_on_a_linear_toy_system(name, k, mode, weighting)
     assert (after < 0.8 * before).all(), f"cost did not drop enough: before {before.tolist()} after {after.tolist()}"
 
 
-def test_inactive_controllers_keep_their_nominal():
+def test_inactive_controllers_skip_the_update_but_shift():
     sampler = make_sampler("normal", 5, [1.0], [-10.0], [10.0])
     ctrl = MPPIController(sampler, MPPIConfig(num_samples=8, temperature=1.0, weighting="softmax"))
-    ctrl.reset(torch.zeros(1, dtype=torch.float64), batch_size=2)
+    start = torch.arange(5.0, dtype=torch.float64).reshape(1, 5, 1).expand(2, 5, 1)
+    ctrl.reset(start, batch_size=2)
     batch = ctrl.sample(torch.Generator().manual_seed(0))
-    ctrl.update(batch, torch.rand(2, 8, dtype=torch.float64), active=torch.tensor([True, False]))
-    assert (ctrl.nominal[1] == 0).all() and (ctrl.nominal[0] != 0).any()
+    first = ctrl.update(batch, torch.rand(2, 8, dtype=torch.float64), active=torch.tensor([True, False]))
+    assert ctrl.nominal[1].flatten().tolist() == [1.0, 2.0, 3.0, 4.0, 4.0] and first[1].item() == 0.0
+    assert not torch.equal(ctrl.nominal[0], ctrl.nominal[1])
+
+
+@pytest.mark.parametrize("name,k", [("normal", None), ("cubic", 4), ("cubic", 8), ("bezier", 4), ("linear", 10)])
+def test_fit_knots_recovers_the_knots_of_a_trajectory_in_the_span(name, k):
+    sampler = make_sampler(name, 40, [0.1] * 3, [-10.0] * 3, [10.0] * 3, num_knots=k)
+    knots = torch.randn(2, sampler.num_knots, 3, generator=torch.Generator().manual_seed(6), dtype=torch.float64)
+    torch.testing.assert_close(sampler.fit_knots(sampler.interpolate(knots)), knots)
+
+
+def knots_mode_after_one_noiseless_update(name, mode):
+    """(nominal trajectory before, after) one update with sigma = 0 from Bezier/spline knots (1, 4, 1)."""
+    sampler = make_sampler(name, 40, [0.0], [-10.0], [10.0], num_knots=4)
+    ctrl = MPPIController(sampler, MPPIConfig(num_samples=4, nominal_mode=mode))
+    start = sampler.interpolate(torch.tensor([[[0.0], [1.0], [-1.0], [0.0]]], dtype=torch.float64))
+    ctrl.reset(start, batch_size=1)
+    before = ctrl.nominal_trajectory()
+    ctrl.update(ctrl.sample(torch.Generator().manual_seed(0)), torch.zeros(1, 4, dtype=torch.float64))
+    return sampler, before, ctrl.nominal_trajectory()
+
+
+@pytest.mark.parametrize("name", ["cubic", "bezier", "linear"])
+def test_knots_mode_warm_start_is_the_least_squares_fit_of_the_shifted_nominal(name):
+    sampler, before, after = knots_mode_after_one_noiseless_update(name, "knots")
+    shifted = shift_trajectory(before)
+    expected = sampler.interpolate(torch.linalg.lstsq(sampler.basis, shifted[0]).solution).unsqueeze(0)
+    torch.testing.assert_close(after, expected)
+
+
+def test_bezier_nominal_shrinks_in_trajectory_mode_and_not_in_knots_mode():
+    # trajectory mode reads control points off the curve (the paper's method), so a noiseless
+    # update pulls the nominal towards its mean; knots mode keeps the curve's shape
+    _, before, traj_mode = knots_mode_after_one_noiseless_update("bezier", "trajectory")
+    _, _, knots_mode = knots_mode_after_one_noiseless_update("bezier", "knots")
+    peak = before.abs().max()
+    assert traj_mode.abs().max() < 0.5 * peak
+    assert knots_mode.abs().max() > 0.95 * peak
+    shifted = shift_trajectory(before)
+    rms = lambda x: x.pow(2).mean().sqrt()  # noqa: E731
+    assert rms(knots_mode - shifted) < 0.1 * rms(traj_mode - shifted)
 
 
 def test_trajectory_mode_update_is_eq3_for_unclipped_normal():
