@@ -91,3 +91,16 @@ def test_load_runs_refuses_a_sweep_dir_given_twice(tmp_path: Path):
     first, _ = two_runs(tmp_path)
     with pytest.raises(ValueError, match="given more than once: .*h100"):
         load_runs([first, tmp_path / "." / "h100"])
+
+
+def test_ignore_pairs_the_seeds_of_sweeps_that_differ_in_one_setting(tmp_path: Path):
+    write_results(tmp_path / "paper", [row(seed=s, nominal_mode="trajectory") for s in (0, 1)])
+    write_results(tmp_path / "knots", [row(seed=0, nominal_mode="knots"), fail(4000, seed=1, nominal_mode="knots")])
+    paper, knots = load_runs(tmp_path / "paper"), load_runs(tmp_path / "knots")
+    with pytest.raises(ValueError, match="share no episode"):
+        replicate_agreement(paper, knots)
+    agreement = replicate_agreement(paper, knots, ignore=["nominal_mode"]).set_index("cell")
+    total = agreement.loc["all"]
+    assert (total.n, total.successes_a, total.successes_b, total.same_outcome) == (2, 2, 1, 1)
+    with pytest.raises(ValueError, match=r"cannot ignore \['nominal_modes'\].*valid: .*'nominal_mode'"):
+        replicate_agreement(paper, knots, ignore=["nominal_modes"])

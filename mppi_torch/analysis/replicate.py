@@ -8,6 +8,9 @@ same way, and how many successes repeat to the step. Pool such repeats with care
 other noise (CPU generators) and is a separate sample.
 
     python -m mppi_torch.analysis.replicate SWEEP_A SWEEP_B [--name-a H100 --name-b H200]
+
+With ``--ignore COLUMN`` it pairs the seeds of two sweeps that differ in that setting (e.g.
+``--ignore nominal_mode``: the same episodes with the paper's and the knot-space warm start).
 """
 
 from __future__ import annotations
@@ -28,11 +31,11 @@ AGREEMENT_COLUMNS: tuple[str, ...] = ("cell", "n", "successes_a", "successes_b",
                                       "same_steps")
 
 
-def _episode_keys(first: "pd.DataFrame", second: "pd.DataFrame") -> list[str]:
-    """The settings both runs record for every episode (older results files lack the disturbance
-    columns: there they were the defaults, so such a column cannot tell episodes apart)."""
-    return [c for c in SETTING_COLUMNS if all(c in df.columns and df[c].notna().all() for df in (first, second))] + [
-        "seed"]
+def _episode_keys(first: "pd.DataFrame", second: "pd.DataFrame", ignore: Sequence[str] = ()) -> list[str]:
+    """The settings both runs record for every episode, less `ignore` (older results files lack the
+    disturbance columns: there they were the defaults, so such a column cannot tell episodes apart)."""
+    return [c for c in SETTING_COLUMNS if c not in ignore
+            and all(c in df.columns and df[c].notna().all() for df in (first, second))] + ["seed"]
 
 
 def _with_keys(df: "pd.DataFrame", keys: Sequence[str]) -> "pd.DataFrame":
@@ -57,7 +60,7 @@ def _natural(text: str) -> tuple:
         return (1, 0.0, text)
 
 
-def replicate_agreement(first: "pd.DataFrame", second: "pd.DataFrame") -> "pd.DataFrame":
+def replicate_agreement(first: "pd.DataFrame", second: "pd.DataFrame", ignore: Sequence[str] = ()) -> "pd.DataFrame":
     """Per cell (settings without the seed) of the episodes both runs hold: AGREEMENT_COLUMNS.
 
     ``cell`` is ``"task, method[, column=value ...]"`` (only the columns that vary); ``same_outcome``
@@ -65,11 +68,16 @@ def replicate_agreement(first: "pd.DataFrame", second: "pd.DataFrame") -> "pd.Da
     two runs were independent draws at the cell's pooled success rate p, n (p^2 + (1 - p)^2): an
     agreement well above it means the seed carries over; ``same_steps`` counts the seeds that
     succeeded in both runs at the same step. The last row, cell ``"all"``, sums the cells.
-    Raises ValueError when the two runs share no episode (different grids, or different seeds).
+    ignore: settings (of SETTING_COLUMNS) in which the two runs may differ, so that their seeds pair up.
+    Raises ValueError when the two runs share no episode (different grids, or different seeds), or
+    for an unknown column in `ignore`.
     """
     import pandas as pd
 
-    keys = _episode_keys(first, second)
+    unknown = [c for c in ignore if c not in SETTING_COLUMNS]
+    if unknown:
+        raise ValueError(f"cannot ignore {unknown}: not an episode setting; valid: {list(SETTING_COLUMNS)}")
+    keys = _episode_keys(first, second, ignore)
     a, b = _with_keys(first, keys), _with_keys(second, keys)
     for name, df in (("first", a), ("second", b)):
         duplicated = df.duplicated(keys)
@@ -124,9 +132,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("sweep_b")
     parser.add_argument("--name-a", default="A")
     parser.add_argument("--name-b", default="B")
+    parser.add_argument("--ignore", action="append", default=[], metavar="COLUMN",
+                        help="a setting in which the two sweeps differ (repeatable), e.g. nominal_mode")
     args = parser.parse_args(argv)
     try:
-        agreement = replicate_agreement(load_runs(args.sweep_a), load_runs(args.sweep_b))
+        agreement = replicate_agreement(load_runs(args.sweep_a), load_runs(args.sweep_b), args.ignore)
     except (FileNotFoundError, ValueError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
