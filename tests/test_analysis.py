@@ -27,7 +27,7 @@ from mppi_torch.analysis import (
     wilson_interval,
     write_report,
 )
-from mppi_torch.analysis.tables import to_csv_text
+from mppi_torch.analysis.tables import label_setting_variants, to_csv_text
 
 REPORT_CLI = console_command("mppi-report", "mppi_torch.analysis.report")
 
@@ -193,6 +193,19 @@ def test_summarize_steps_hand_computed():
     assert single["steps_capped_mean"] == 300.0
     for col in ("steps_capped_std", "steps_success_std", "steps_capped_ci_low", "ms_ci_high"):
         assert math.isnan(single[col]), col
+
+
+def test_summarize_keeps_rows_of_other_controller_settings_apart():
+    df = pd.DataFrame([row(seed=0), row(seed=1), row(seed=0, nominal_mode="knots", steps_to_goal=900),
+                       fail(4000, seed=1, nominal_mode="knots"), row(method="Bezier-cp4", seed=0)])
+    s = summarize(df, n_boot=50).set_index("method")
+    assert list(s.index) == ["CubicSpline-k4 (nominal_mode=knots)", "CubicSpline-k4 (nominal_mode=trajectory)",
+                             "Bezier-cp4"]
+    knots = s.loc["CubicSpline-k4 (nominal_mode=knots)"]
+    assert (knots["successes"], knots["n"]) == (1, 2)
+    assert s.loc["CubicSpline-k4 (nominal_mode=trajectory)", "steps_success_mean"] == 487.0
+    labelled = label_setting_variants(df)
+    assert label_setting_variants(labelled).equals(labelled)  # idempotent
 
 
 def test_summarize_explicit_cap_and_population_std():

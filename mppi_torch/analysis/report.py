@@ -28,7 +28,8 @@ from typing import Mapping, Sequence
 from .compare import compare_success, format_comparison, parse_pool, pooled_cells_label
 from .paper_reference import format_paper_comparison
 from .plots import write_plots
-from .tables import format_tables, load_runs, summarize, sweep_settings, timing_notes, write_csv
+from .tables import (format_tables, label_setting_variants, load_runs, summarize, sweep_settings, timing_notes,
+                     write_csv)
 
 
 def write_report(
@@ -51,7 +52,7 @@ def write_report(
     if out_dir is None and len(sweeps) != 1:
         raise ValueError(f"{len(sweeps)} sweep dirs pooled: name the report's folder with out_dir (--out)")
     out = Path(out_dir) if out_dir is not None else sweeps[0] / "report"
-    df = load_runs(sweeps)
+    df = label_setting_variants(load_runs(sweeps))  # figures and axis tables keep such variants apart too
     pooled = [(where, compare_success(df, where)) for where in pools]  # a bad selection fails before any file
     summary = summarize(df, cap=cap, n_boot=n_boot, seed=seed)
     settings = sweep_settings(df)

@@ -337,14 +337,44 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
 )
 
 
+# MPPI settings that the method label does not carry: rows of one (task, method) that differ in one
+# of them are different controllers, never repeats to be pooled into one cell.
+CONTROLLER_SETTINGS: tuple[str, ...] = ("nominal_mode", "weighting", "lambda", "H")
+
+
+def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
+    """A copy whose ``method`` names the controller settings that vary within a (task, method).
+
+    E.g. a sweep of ``mppi.nominal_mode=trajectory,knots`` gives ``"Bezier-cp4 (nominal_mode=knots)"``
+    and ``"Bezier-cp4 (nominal_mode=trajectory)"``; a setting that one (task, method) keeps fixed
+    leaves its label alone. Idempotent.
+    """
+    out = df.copy()
+    if out.empty or "method" not in out:
+        return out
+    present = [c for c in CONTROLLER_SETTINGS if c in out.columns]
+    for _, group in out.groupby(["task", "method"], sort=False):
+        varying = [c for c in present if group[c].nunique(dropna=False) > 1]
+        if not varying:
+            continue
+        qualifier = group[varying].astype(str).apply(lambda r: ", ".join(f"{c}={v}" for c, v in r.items()), axis=1)
+        out.loc[group.index, "method"] = group["method"] + " (" + qualifier + ")"
+    return out
+
+
 def summarize(
     df: "pd.DataFrame", *, cap: int | None = None, n_boot: int = 2000, seed: int = 0, ddof: int = 1
 ) -> "pd.DataFrame":
-    """One row per (task, method), tasks and methods in the paper's order; see the module docstring."""
+    """One row per (task, method), tasks and methods in the paper's order; see the module docstring.
+
+    Rows that differ in a controller setting (CONTROLLER_SETTINGS) get a row each, see
+    `label_setting_variants`.
+    """
     import pandas as pd
 
     if df.empty:
         return pd.DataFrame(columns=list(SUMMARY_COLUMNS))
+    df = label_setting_variants(df)
     # A crashed run may not record max_steps; it still counts at the sweep's cap.
     known = _col(df, "max_steps")
     default_cap = float(np.nanmax(known)) if not np.isnan(known).all() else math.nan
