@@ -147,6 +147,41 @@ def variance_matching_scale(basis: np.ndarray | torch.Tensor) -> float:
     return math.sqrt(array.shape[0] / total)
 
 
+def discrete_orthonormal_polynomials(horizon: int) -> np.ndarray:
+    """(H, H) matrix whose column d is the degree-d polynomial on t = 0..H-1, orthonormal on that grid.
+
+    Built by Arnoldi (each column is t times the previous one, orthogonalised twice against all
+    before it) rather than by QR of a Vandermonde matrix, whose condition number grows
+    exponentially with the degree and loses the high degrees of a 40-step horizon to rounding.
+    """
+    _check_horizon(horizon)
+    x = np.linspace(-1.0, 1.0, horizon) if horizon > 1 else np.zeros(1)
+    columns = np.zeros((horizon, horizon))
+    columns[:, 0] = 1.0 / math.sqrt(horizon)
+    for degree in range(1, horizon):
+        q = x * columns[:, degree - 1]
+        for _ in range(2):
+            q -= columns[:, :degree] @ (columns[:, :degree].T @ q)
+        columns[:, degree] = q / np.linalg.norm(q)
+    return columns
+
+
+def polynomial_noise_spectrum(basis: np.ndarray | torch.Tensor) -> np.ndarray:
+    """Variance / sigma^2 of each polynomial degree in the noise a basis draws. Returns (H,).
+
+    For iid N(0, sigma^2) knot noise the control noise ``basis @ eps`` has covariance
+    sigma^2 basis basis^T; entry d is its variance along the degree-d discrete orthonormal
+    polynomial (``discrete_orthonormal_polynomials``). The entries sum to
+    ``per_step_variance_ratio(basis).sum()``. Two bases with the same per-step variance can
+    explore very different shapes: with K = 4, H = 40 the cubic spline and Bezier span the same
+    cubics, but the spline puts 18 % of its noise in the cubic term and Bezier 1.7 %. Normal
+    (identity basis) gives all ones.
+    """
+    array = _basis_array(basis)
+    polynomials = discrete_orthonormal_polynomials(array.shape[0])
+    return np.sum(np.square(polynomials.T @ array), axis=1)
+
+
 @dataclass
 class SampleBatch:
     """One iteration's samples.

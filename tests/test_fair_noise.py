@@ -6,8 +6,10 @@ import torch
 
 from mppi_torch.samplers import (
     NOISE_SCALE_MODES,
+    discrete_orthonormal_polynomials,
     make_sampler,
     per_step_variance_ratio,
+    polynomial_noise_spectrum,
     variance_matching_scale,
 )
 
@@ -87,3 +89,41 @@ def test_bad_mode_lists_choices():
 def test_degenerate_basis_is_rejected(basis):
     with pytest.raises(ValueError, match="basis"):
         variance_matching_scale(basis)
+
+
+def test_discrete_polynomials_are_orthonormal_and_of_rising_degree():
+    polynomials = discrete_orthonormal_polynomials(H)
+    np.testing.assert_allclose(polynomials.T @ polynomials, np.eye(H), atol=1e-10)
+    # the first d + 1 columns span the polynomials of degree <= d: a cubic has no part beyond them
+    t = np.arange(H, dtype=np.float64)
+    cubic = 0.5 - 0.2 * t + 0.03 * t**2 - 0.001 * t**3
+    coefficients = polynomials.T @ cubic
+    np.testing.assert_allclose(coefficients[4:], 0.0, atol=1e-9 * np.linalg.norm(cubic))
+    assert abs(coefficients[3]) > 1e-3 * np.linalg.norm(cubic)
+
+
+@pytest.mark.parametrize("name,num_knots", METHODS)
+def test_spectrum_sums_to_the_total_per_step_variance(name, num_knots):
+    basis = sampler_of(name, num_knots).basis
+    spectrum = polynomial_noise_spectrum(basis)
+    assert spectrum.shape == (H,)
+    assert spectrum.sum() == pytest.approx(per_step_variance_ratio(basis).sum(), rel=1e-10)
+
+
+def test_normal_spectrum_is_flat_and_four_knot_bases_stop_at_the_cubic():
+    np.testing.assert_allclose(polynomial_noise_spectrum(sampler_of("normal", None).basis), 1.0, atol=1e-10)
+    cubic = polynomial_noise_spectrum(sampler_of("cubic", 4).basis)
+    bezier = polynomial_noise_spectrum(sampler_of("bezier", 4).basis)
+    np.testing.assert_allclose(cubic[4:], 0.0, atol=1e-10)
+    np.testing.assert_allclose(bezier[4:], 0.0, atol=1e-10)
+    # same space, different shape: the spline's noise has ~20x Bezier's cubic term
+    assert cubic[3] / bezier[3] > 10.0
+
+
+def test_spectrum_matches_monte_carlo():
+    sampler = sampler_of("bezier", 4)
+    generator = torch.Generator().manual_seed(3)
+    batch = sampler.sample(torch.zeros(1, 4, M, dtype=torch.float64), NUM_SAMPLES, generator=generator)
+    coefficients = torch.einsum("hd,nhm->ndm", torch.from_numpy(discrete_orthonormal_polynomials(H)), batch.controls[0])
+    measured = (coefficients.var(dim=0) / sampler.sigma**2).mean(dim=1).numpy()  # (H,)
+    np.testing.assert_allclose(measured[:4], polynomial_noise_spectrum(sampler.basis)[:4], rtol=0.05)
