@@ -59,10 +59,17 @@ if [ -n "${ALT_MUJOCO_WARP:-}" ]; then
   else
     echo "no .warpcache_alt/warp_cache.tgz: the device compiles mujoco-warp $ALT_MUJOCO_WARP's kernels itself (minutes)" >&2
   fi
+  # the same 4 MiB margin as the chunks: the device's count of the tree is above the sum of its
+  # file sizes (session 21: 62.9 MiB by that sum was refused as over 64)
   last_bytes=$(( tree_bytes + (site_bytes + chunks - 1) / chunks + $(du -cb .whl_alt | tail -1 | cut -f1) ))
-  [ "$chunks" -gt 1 ] && [ "$last_bytes" -lt "$limit" ] || {
-    echo "mujoco-warp $ALT_MUJOCO_WARP does not fit beside the last chunk ($(( last_bytes >> 20 )) MiB of 64)" >&2; exit 1; }
-  echo "mujoco-warp $ALT_MUJOCO_WARP in .whl_alt ($(du -sh .whl_alt | cut -f1)), carried with the last chunk"
+  if [ "$last_bytes" -lt $(( limit - (4 << 20) )) ]; then
+    alt_call=""
+    echo "mujoco-warp $ALT_MUJOCO_WARP in .whl_alt ($(du -sh .whl_alt | cut -f1)), carried with the last chunk"
+  else  # a call of its own before the last chunk's
+    alt_call="  carry [\".whl_alt\"]  ${alt_unpack# && }"
+    alt_unpack=""
+    echo "mujoco-warp $ALT_MUJOCO_WARP in .whl_alt ($(du -sh .whl_alt | cut -f1)), in a call of its own: beside the last chunk it would be $(( last_bytes >> 20 )) MiB"
+  fi
 fi
 echo "staged $(du -h "$work/site.tar.xz" | cut -f1) in $chunks chunks (tree $(( tree_bytes >> 20 )) MiB); sha256 $(sha256sum "$work/site.tar.xz" | cut -c1-16)"
 echo "device calls: the first alone, the rest back to back once it has found a machine:"
@@ -76,6 +83,7 @@ else
   echo "  carry [\".whl1\"]  mkdir -p /tmp/stage && cp .whl1/* /tmp/stage/"
 fi
 for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* /tmp/stage/"; done
+[ -n "${alt_call:-}" ] && echo "$alt_call"
 alt_carry=""; [ -n "$alt_unpack" ] && alt_carry=", \".whl_alt\""
 echo "  carry [\".whl$chunks\"$alt_carry]  cp .whl$chunks/* /tmp/stage/$alt_unpack && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && bash bench/gpu_session.sh open_work"
 echo "  (open_work: the runs still open, by the card; any other stage of bench/gpu_session.sh in its place)"

@@ -154,3 +154,31 @@ def test_config_validation_messages():
         MPPIConfig(num_samples=0).validate()
     with pytest.raises(ValueError, match="nominal_mode"):
         MPPIConfig(nominal_mode="spline").validate()
+
+
+def test_four_knot_spline_and_bezier_share_the_knots_mode_warm_start():
+    # both span the cubics on the horizon, so the fit of a shifted trajectory is the same projection;
+    # only their noise differs (tests/test_fair_noise.py: polynomial_noise_spectrum)
+    cubic, bezier = (make_sampler(name, 40, [0.1], [-10.0], [10.0], num_knots=4) for name in ("cubic", "bezier"))
+    trajectory = torch.randn(3, 40, 1, generator=torch.Generator().manual_seed(7), dtype=torch.float64)
+    for _ in range(5):
+        via_cubic = cubic.interpolate(cubic.fit_knots(shift_trajectory(trajectory)))
+        via_bezier = bezier.interpolate(bezier.fit_knots(shift_trajectory(trajectory)))
+        torch.testing.assert_close(via_cubic, via_bezier)
+        trajectory = via_cubic
+
+
+def test_repeated_shift_and_fit_amplifies_the_cubic_term_into_an_offset():
+    # 40 noiseless warm starts in knots mode: the largest gain is for a mostly cubic input, and it comes
+    # out as a near constant (the cubic's extrapolated end, held and refitted)
+    from mppi_torch.samplers import discrete_orthonormal_polynomials
+
+    sampler = make_sampler("cubic", 40, [0.1], [-10.0], [10.0], num_knots=4)
+    polynomials = torch.from_numpy(discrete_orthonormal_polynomials(40)[:, :4])  # (H, 4)
+    trajectory = polynomials.T.unsqueeze(-1).clone()  # (4, H, 1): each degree 0..3 as an input
+    for _ in range(40):
+        trajectory = sampler.interpolate(sampler.fit_knots(shift_trajectory(trajectory)))
+    gain = polynomials.T @ trajectory[..., 0].T  # (4 out, 4 in) in polynomial coordinates
+    left, singular_values, right = torch.linalg.svd(gain)
+    assert 15.0 < singular_values[0] < 16.5 and singular_values[1] < 2.0
+    assert right[0, 3].abs() > 0.95 and left[0, 0].abs() > 0.9
