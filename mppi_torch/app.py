@@ -43,14 +43,17 @@ def sampler_label(sampler: SamplerConfig) -> str:
     name = {"normal": "Normal", "cubic": f"CubicSpline-k{k}", "bezier": f"Bezier-cp{k}", "linear": f"LinearInterp-w{k}"}[
         sampler.name
     ]
-    return name if sampler.noise_mode == "paper" else f"{name} ({sampler.noise_mode})"
+    qualifiers = [] if sampler.noise_mode == "paper" else [sampler.noise_mode]
+    if sampler.noise_correlation > 0:
+        qualifiers.append(f"noise_correlation={sampler.noise_correlation:g}")
+    return f"{name} ({', '.join(qualifiers)})" if qualifiers else name
 
 
 # Override keys that another result column records (task, method, seed, N, the disturbance's
 # magnitudes, ...); the keys that change nothing a run computes are conf/config.yaml's
 # override_dirname.exclude_keys (dirname_excluded_keys).
 RECORDED_ELSEWHERE = frozenset({
-    "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "seed", "num_episodes",
+    "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "seed", "num_episodes",
     "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
     "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "max_steps", "task.plant_model.cone",
     "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
@@ -105,6 +108,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "weighting": cfg.mppi.weighting,
         "nominal_mode": cfg.mppi.nominal_mode,
         "noise_mode": sampler.noise_mode,
+        "noise_correlation": sampler.noise_correlation,
         "max_steps": cfg.max_steps,
         "plant_cone": cfg.task.plant_model.cone,
         "plant_timestep": cfg.task.plant_model.timestep,

@@ -7,6 +7,7 @@ and raises `ConfigError` with a message naming the bad value and the valid choic
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional
 
@@ -105,6 +106,9 @@ class SamplerConfig:
     # "paper": sigma as configured; "matched": knot sigma scaled so the horizon-averaged per-step
     # control variance equals the Normal sampler's (tells a structure effect from a noise-level one)
     noise_mode: str = "paper"
+    # knot noise correlated along the horizon, exp(-(dt / ell)^2 / 2) for knots dt control steps
+    # apart; 0 = independent knots (the paper). Each knot keeps its sigma; the shape changes.
+    noise_correlation: float = 0.0
 
 
 @dataclass
@@ -194,6 +198,10 @@ def validate_run_config(cfg: Any) -> None:
         )
     _check(s.noise_mode in NOISE_SCALE_MODES, f"sampler.noise_mode={s.noise_mode!r}; valid: {list(NOISE_SCALE_MODES)}")
     _check(
+        math.isfinite(s.noise_correlation) and s.noise_correlation >= 0,
+        f"sampler.noise_correlation={s.noise_correlation} must be a finite length >= 0 in control steps (0: independent knots)",
+    )
+    _check(
         s.boundary in SPLINE_BOUNDARY_CONDITIONS,
         f"sampler.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}",
     )
@@ -241,6 +249,10 @@ def validate_run_config(cfg: Any) -> None:
                 sc.num_knots is not None and 2 <= sc.num_knots <= m.horizon,
                 f"batch_samplers[{i}].num_knots K={sc.num_knots} must satisfy 2 <= K <= H={m.horizon}",
             )
+        _check(
+            math.isfinite(sc.noise_correlation) and sc.noise_correlation >= 0,
+            f"batch_samplers[{i}].noise_correlation={sc.noise_correlation} must be a finite length >= 0 in control steps",
+        )
     d = cfg.disturbance
     _check(d.push_impulse >= 0, f"disturbance.push_impulse={d.push_impulse} must be >= 0 (N s)")
     _check(d.push_interval_steps >= 1, f"disturbance.push_interval_steps={d.push_interval_steps} must be >= 1")

@@ -54,7 +54,10 @@ def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> S
     sc = sampler_cfg or cfg.sampler
     first_gait = cfg.task.waypoints[0].gait
     sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), len(CTRL_MIN))
-    sampler = make_sampler(sc.name, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX, num_knots=sc.num_knots, boundary=sc.boundary)
+    sampler = make_sampler(
+        sc.name, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX,
+        num_knots=sc.num_knots, boundary=sc.boundary, noise_correlation=sc.noise_correlation,
+    )
     return sampler.to(device=cfg.backend.device, dtype=DTYPES[cfg.backend.dtype])
 
 
@@ -73,7 +76,7 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     by_sampler: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
         sc = ep.sampler or cfg.sampler
-        key = (sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary, sc.noise_mode)
+        key = (sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary, sc.noise_mode, sc.noise_correlation)
         by_sampler.setdefault(key, []).append(b)
     groups = []
     for rows in by_sampler.values():

@@ -182,6 +182,27 @@ def polynomial_noise_spectrum(basis: np.ndarray | torch.Tensor) -> np.ndarray:
     return np.sum(np.square(polynomials.T @ array), axis=1)
 
 
+def knot_noise_factor(knot_times: np.ndarray, correlation_steps: float) -> np.ndarray:
+    """(K, K) matrix L with L L^T = C, C_ij = exp(-((t_i - t_j) / ell)^2 / 2), ell = correlation_steps.
+
+    Knot noise ``L @ eps`` (eps iid N(0, 1)) keeps every knot's variance at 1 (C has a unit
+    diagonal) and correlates knots ``ell`` control steps apart by exp(-1/2); ell = 0 gives the
+    identity (independent knots, the paper's sampling). For the Normal sampler (a knot per step)
+    this is temporally correlated per-step noise. The factor comes from C's eigendecomposition,
+    not Cholesky, because C is numerically singular once ell spans several knot spacings.
+    """
+    times = np.asarray(knot_times, dtype=np.float64)
+    if not (math.isfinite(correlation_steps) and correlation_steps >= 0):
+        raise ValueError(f"noise correlation length must be finite and >= 0 control steps, got {correlation_steps}")
+    if correlation_steps == 0:
+        return np.eye(times.shape[0])
+    lag = (times[:, None] - times[None, :]) / correlation_steps
+    values, vectors = np.linalg.eigh(np.exp(-0.5 * lag**2))
+    factor = vectors * np.sqrt(np.clip(values, 0.0, None))
+    # the clipped round-off moves the diagonal off 1 by ~1e-16; rescale the rows so it is exact
+    return factor / np.linalg.norm(factor, axis=1, keepdims=True)
+
+
 @dataclass
 class SampleBatch:
     """One iteration's samples.
@@ -200,7 +221,9 @@ class Sampler(nn.Module):
     """Base class: a fixed (H, K) basis, the knot steps, per-joint noise scale and actuator limits.
 
     Buffers (move with ``.to(device, dtype)``): ``basis`` (H, K), ``knot_index`` (K,) long,
-    ``basis_pinv`` (K, H), ``sigma`` (m,), ``u_min`` (m,), ``u_max`` (m,).
+    ``basis_pinv`` (K, H), ``sigma`` (m,), ``u_min`` (m,), ``u_max`` (m,), ``noise_factor`` (K, K):
+    the knot noise is ``noise_factor @ eps`` (identity unless ``noise_correlation`` > 0 control
+    steps, see `knot_noise_factor`).
     """
 
     name: str = "sampler"
@@ -212,6 +235,7 @@ class Sampler(nn.Module):
         sigma: Sequence[float],
         u_min: Sequence[float],
         u_max: Sequence[float],
+        noise_correlation: float = 0.0,
     ) -> None:
         super().__init__()
         sigma_t = torch.as_tensor(np.asarray(sigma, dtype=np.float64))
@@ -233,6 +257,8 @@ class Sampler(nn.Module):
         self.register_buffer("sigma", sigma_t)
         self.register_buffer("u_min", u_min_t)
         self.register_buffer("u_max", u_max_t)
+        self.noise_correlation = float(noise_correlation)
+        self.register_buffer("noise_factor", torch.as_tensor(knot_noise_factor(knot_index, self.noise_correlation)))
 
     @property
     def horizon(self) -> int:
@@ -251,6 +277,15 @@ class Sampler(nn.Module):
         """Method name as the paper writes it, e.g. 'CubicSpline-k4'."""
         return self.name
 
+    @property
+    def noise_basis(self) -> torch.Tensor:
+        """(H, K) map from iid unit knot noise to control noise, ``basis @ noise_factor``.
+
+        What `per_step_variance_ratio`, `variance_matching_scale` and `polynomial_noise_spectrum`
+        should be given for this sampler's noise; it is ``basis`` when knots are independent.
+        """
+        return self.basis @ self.noise_factor
+
     def noise_scale_for(self, mode: str) -> float:
         """Multiplier on the knot sigma for a noise mode in NOISE_SCALE_MODES.
 
@@ -261,7 +296,7 @@ class Sampler(nn.Module):
         if mode == "paper":
             return 1.0
         if mode == "matched":
-            return variance_matching_scale(self.basis)
+            return variance_matching_scale(self.noise_basis)
         raise ValueError(f"unknown noise scale mode {mode!r}; choose one of {NOISE_SCALE_MODES}")
 
     def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
@@ -321,13 +356,16 @@ class Sampler(nn.Module):
             eps = torch.stack([torch.randn(shape, generator=g, **like) for g in generator])
         else:
             eps = torch.randn((batch,) + shape, generator=generator, **like)
+        if self.noise_correlation > 0:
+            eps = torch.einsum("kj,...jm->...km", self.noise_factor.to(eps.dtype), eps)
         noise = eps * scale
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))
         return SampleBatch(controls=controls, knots=knots, noise=noise)
 
     def extra_repr(self) -> str:
-        return f"H={self.horizon}, K={self.num_knots}, m={self.action_dim}"
+        correlation = f", noise_correlation={self.noise_correlation:g}" if self.noise_correlation > 0 else ""
+        return f"H={self.horizon}, K={self.num_knots}, m={self.action_dim}{correlation}"
 
 
 class NormalSampler(Sampler):
@@ -335,9 +373,16 @@ class NormalSampler(Sampler):
 
     name = "normal"
 
-    def __init__(self, horizon: int, sigma: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]) -> None:
+    def __init__(
+        self,
+        horizon: int,
+        sigma: Sequence[float],
+        u_min: Sequence[float],
+        u_max: Sequence[float],
+        noise_correlation: float = 0.0,
+    ) -> None:
         _check_horizon(horizon)
-        super().__init__(np.eye(horizon), np.arange(horizon), sigma, u_min, u_max)
+        super().__init__(np.eye(horizon), np.arange(horizon), sigma, u_min, u_max, noise_correlation)
 
     @property
     def label(self) -> str:
@@ -366,11 +411,12 @@ class CubicSplineSampler(Sampler):
         u_min: Sequence[float],
         u_max: Sequence[float],
         boundary: str = "not-a-knot",
+        noise_correlation: float = 0.0,
     ) -> None:
         _check_knots(horizon, num_knots, "num_knots")
         index = knot_indices(horizon, num_knots)
         basis = cubic_spline_basis(index, np.arange(horizon), boundary)
-        super().__init__(basis, index, sigma, u_min, u_max)
+        super().__init__(basis, index, sigma, u_min, u_max, noise_correlation)
         self.boundary = boundary
 
     @property
@@ -388,10 +434,17 @@ class BezierSampler(Sampler):
     name = "bezier"
 
     def __init__(
-        self, horizon: int, num_control_points: int, sigma: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]
+        self,
+        horizon: int,
+        num_control_points: int,
+        sigma: Sequence[float],
+        u_min: Sequence[float],
+        u_max: Sequence[float],
+        noise_correlation: float = 0.0,
     ) -> None:
         _check_knots(horizon, num_control_points, "num_control_points")
-        super().__init__(bezier_basis(num_control_points, horizon), knot_indices(horizon, num_control_points), sigma, u_min, u_max)
+        index = knot_indices(horizon, num_control_points)
+        super().__init__(bezier_basis(num_control_points, horizon), index, sigma, u_min, u_max, noise_correlation)
 
     @property
     def label(self) -> str:
@@ -404,11 +457,17 @@ class LinearInterpSampler(Sampler):
     name = "linear"
 
     def __init__(
-        self, horizon: int, num_waypoints: int, sigma: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]
+        self,
+        horizon: int,
+        num_waypoints: int,
+        sigma: Sequence[float],
+        u_min: Sequence[float],
+        u_max: Sequence[float],
+        noise_correlation: float = 0.0,
     ) -> None:
         _check_knots(horizon, num_waypoints, "num_waypoints")
         index = knot_indices(horizon, num_waypoints)
-        super().__init__(linear_interp_basis(index, np.arange(horizon)), index, sigma, u_min, u_max)
+        super().__init__(linear_interp_basis(index, np.arange(horizon)), index, sigma, u_min, u_max, noise_correlation)
 
     @property
     def label(self) -> str:
@@ -423,18 +482,19 @@ def make_sampler(
     u_max: Sequence[float],
     num_knots: int | None = None,
     boundary: str = "not-a-knot",
+    noise_correlation: float = 0.0,
 ) -> Sampler:
     """Build a sampler by its config name ('normal', 'cubic', 'bezier', 'linear')."""
     if name == "normal":
-        return NormalSampler(horizon, sigma, u_min, u_max)
+        return NormalSampler(horizon, sigma, u_min, u_max, noise_correlation)
     if num_knots is None and name in SAMPLER_NAMES:
         raise ValueError(f"sampler {name!r} needs num_knots")
     if name == "cubic":
-        return CubicSplineSampler(horizon, num_knots, sigma, u_min, u_max, boundary)
+        return CubicSplineSampler(horizon, num_knots, sigma, u_min, u_max, boundary, noise_correlation)
     if name == "bezier":
-        return BezierSampler(horizon, num_knots, sigma, u_min, u_max)
+        return BezierSampler(horizon, num_knots, sigma, u_min, u_max, noise_correlation)
     if name == "linear":
-        return LinearInterpSampler(horizon, num_knots, sigma, u_min, u_max)
+        return LinearInterpSampler(horizon, num_knots, sigma, u_min, u_max, noise_correlation)
     raise ValueError(f"unknown sampler {name!r}; choose one of {SAMPLER_NAMES}")
 
 

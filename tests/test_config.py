@@ -44,6 +44,7 @@ def test_defaults_are_the_papers_settings():
         ("mppi.weighting=boltzmann", r"valid: \['softmax', 'minmax'\]"),
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
         ("task.planner_model.solver=pgs", r"solver='pgs'; valid: \['newton', 'cg'\]"),
+        ("sampler.noise_correlation=-2", r"sampler.noise_correlation=-2.0 must be a finite length >= 0"),
     ],
 )
 def test_bad_values_name_the_value_and_the_valid_range(override, match):

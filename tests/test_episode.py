@@ -1,5 +1,6 @@
 """Short real closed-loop episodes on the CPU backend, through the library and through mppi-run."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -93,3 +94,18 @@ def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
     assert sampler_label(cfg.sampler) == "Bezier-cp4 (matched)"
     (result,) = run_episodes(cfg, [0])
     assert result.metrics.steps_run == 30 and result.metrics.jerk_rms > 0 and result.metrics.foot_slip >= 0
+
+
+def test_correlated_knot_noise_reaches_the_sampler_and_labels_the_method():
+    from mppi_torch.app import sampler_label
+    from mppi_torch.episode import EpisodeSpec, _controller_groups
+
+    cfg = compose_config(SHORT + ["sampler=cubic", "sampler.num_knots=4", "sampler.noise_correlation=13"])
+    (group,) = _controller_groups(cfg, [EpisodeSpec(0)], dict(device="cpu", dtype=torch.float64))
+    sampler = group.controller.sampler
+    assert sampler.noise_correlation == 13.0 and not torch.equal(sampler.noise_factor, torch.eye(4, dtype=torch.float64))
+    assert sampler_label(cfg.sampler) == "CubicSpline-k4 (noise_correlation=13)"
+    # a batch that mixes it with independent knots keeps them apart, one controller each
+    plain = dataclasses.replace(cfg.sampler, noise_correlation=0.0)
+    groups = _controller_groups(cfg, [EpisodeSpec(0), EpisodeSpec(0, plain)], dict(device="cpu", dtype=torch.float64))
+    assert sorted(g.controller.sampler.noise_correlation for g in groups) == [0.0, 13.0]

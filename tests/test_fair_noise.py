@@ -127,3 +127,50 @@ def test_spectrum_matches_monte_carlo():
     coefficients = torch.einsum("hd,nhm->ndm", torch.from_numpy(discrete_orthonormal_polynomials(H)), batch.controls[0])
     measured = (coefficients.var(dim=0) / sampler.sigma**2).mean(dim=1).numpy()  # (H,)
     np.testing.assert_allclose(measured[:4], polynomial_noise_spectrum(sampler.basis)[:4], rtol=0.05)
+
+
+@pytest.mark.parametrize("name,num_knots", METHODS)
+def test_zero_correlation_draws_exactly_the_independent_noise(name, num_knots):
+    independent = sampler_of(name, num_knots)
+    zero = make_sampler(name, H, SIGMA, *WIDE, num_knots=num_knots, noise_correlation=0.0)
+    nominal = torch.zeros(2, independent.num_knots, M, dtype=torch.float64)
+    a = independent.sample(nominal, 5, generator=torch.Generator().manual_seed(4))
+    b = zero.sample(nominal, 5, generator=torch.Generator().manual_seed(4))
+    assert torch.equal(a.controls, b.controls)
+    torch.testing.assert_close(zero.noise_basis, zero.basis, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("ell", [6.5, 13.0, 200.0])
+def test_correlated_knot_noise_keeps_each_knots_variance_and_has_the_asked_correlation(ell):
+    sampler = make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4, noise_correlation=ell)
+    times = sampler.knot_index.double()
+    expected = torch.exp(-0.5 * ((times[:, None] - times[None, :]) / ell) ** 2)  # (K, K)
+    torch.testing.assert_close(sampler.noise_factor @ sampler.noise_factor.T, expected, atol=1e-9, rtol=0)
+    batch = sampler.sample(torch.zeros(1, 4, M, dtype=torch.float64), NUM_SAMPLES, generator=torch.Generator().manual_seed(5))
+    unit = batch.noise[0] / sampler.sigma  # (N, K, m)
+    measured = torch.einsum("nkm,njm->kj", unit, unit) / (NUM_SAMPLES * M)
+    torch.testing.assert_close(measured, expected, atol=0.03, rtol=0)
+
+
+def test_correlation_moves_the_splines_noise_to_low_degrees():
+    spectra = [
+        polynomial_noise_spectrum(make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4, noise_correlation=ell).noise_basis)
+        for ell in (0.0, 13.0, 26.0)
+    ]
+    cubic_share = [s[3] / s.sum() for s in spectra]
+    assert cubic_share[0] > 0.15 and cubic_share[1] < 0.05 and cubic_share[2] < 0.005
+    # Normal with correlated steps is smooth (coloured) noise: its high degrees empty out
+    normal = polynomial_noise_spectrum(make_sampler("normal", H, SIGMA, *WIDE, noise_correlation=13.0).noise_basis)
+    assert normal[4:].sum() / normal.sum() < 0.05
+
+
+def test_matched_scale_follows_the_correlated_noise():
+    sampler = make_sampler("bezier", H, SIGMA, *WIDE, num_knots=4, noise_correlation=13.0)
+    ratio = horizon_mean_variance_ratio(sampler, sampler.noise_scale_for("matched"), seed=6)
+    assert ratio == pytest.approx(1.0, rel=0.02)
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf")])
+def test_bad_correlation_length_is_rejected_with_its_value(bad):
+    with pytest.raises(ValueError, match="correlation length"):
+        make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4, noise_correlation=bad)

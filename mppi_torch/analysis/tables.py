@@ -216,8 +216,8 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 # What makes two rows the same episode. A sweep such as `sampler=normal,cubic sampler.num_knots=4,8`
 # runs Normal (which has no knots) once per knot count: counting both would double its weight.
 EPISODE_IDENTITY = (
-    "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "max_steps",
-    "plant_cone", "plant_timestep", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
+    "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "noise_correlation",
+    "max_steps", "plant_cone", "plant_timestep", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
     "payload_mass", "action_delay_steps", "contact_solref",
 )
 
