@@ -35,7 +35,9 @@ def test_samplers_bench_covers_the_paper_methods():
     result = bench_json("bench_samplers.py", "--samples", "4", "--horizon", "12", "--repeats", "2")
     assert [p["method"] for p in result["points"]] == ["Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4",
                                                         "LinearInterp-w10"]
-    assert all(p["sample_update_ms"] >= p["sample_ms"] > 0 for p in result["points"])
+    # separate medians of a few repeats: no order between them is asserted (CI once saw sample+update
+    # come out below sample alone on a loaded machine), only that both were measured
+    assert all(p["sample_update_ms"] > 0 and p["sample_ms"] > 0 for p in result["points"])
 
 
 def test_samplers_bench_without_cuda_says_so():
