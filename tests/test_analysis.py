@@ -436,6 +436,9 @@ def test_qualified_method_names_keep_the_paper_order():
 
     names = ["Zeta-x9", "LinearInterp-w10 (matched)", "CubicSpline-k4 (matched)", "CubicSpline-k4", "Normal"]
     assert ordered(names, METHOD_ORDER) == ["Normal", "CubicSpline-k4", "CubicSpline-k4 (matched)", "LinearInterp-w10 (matched)", "Zeta-x9"]
+    swept = ["CubicSpline-k4 (noise_correlation=13)", "CubicSpline-k4 (noise_correlation=26)",
+             "CubicSpline-k4 (noise_correlation=6.5)", "CubicSpline-k4"]
+    assert ordered(swept, METHOD_ORDER) == [swept[3], swept[2], swept[0], swept[1]]
 
 
 def test_pooled_sweeps_count_each_backends_episodes(tmp_path: Path):

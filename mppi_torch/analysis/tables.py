@@ -39,6 +39,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import warnings
 import zlib
 from pathlib import Path
@@ -316,11 +317,18 @@ def ordered(names: Iterable[str], preferred: Sequence[str]) -> list[str]:
     """Unique names in ``preferred``'s order, then the others sorted.
 
     A name with a qualifier, e.g. ``"CubicSpline-k4 (matched)"``, sorts right after its base name,
-    so a sweep of the matched-noise mode lists methods in the paper's order too.
+    so a sweep of the matched-noise mode lists methods in the paper's order too. Numbers in names
+    sort by value ("noise_correlation=6.5" before "=13").
     """
     rank = {name: i for i, name in enumerate(preferred)}
     unique = list(dict.fromkeys(names))
-    return sorted(unique, key=lambda n: (rank.get(n.split(" (")[0], len(rank)), n))
+    return sorted(unique, key=lambda n: (rank.get(n.split(" (")[0], len(rank)), _natural_key(n)))
+
+
+def _natural_key(name: str) -> tuple:
+    """Text and numbers of a name, numbers as floats: ("k", 4.0, "") style, for sorting by value."""
+    parts = re.split(r"(\d+(?:\.\d+)?)", name)
+    return tuple((0, float(p), "") if i % 2 else (1, 0.0, p) for i, p in enumerate(parts))
 
 
 def _col(g: "pd.DataFrame", name: str) -> np.ndarray:
