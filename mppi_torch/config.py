@@ -174,10 +174,25 @@ def register_schemas() -> None:
     store.store(group="backend", name="backend_schema", node=BackendConfig)
 
 
+def _check_sampler(key: str, s: Any, horizon: int) -> None:
+    """The checks of one sampler config, `key` naming it in the messages ('sampler', 'batch_samplers[0]')."""
+    from .samplers import NOISE_SCALE_MODES, SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
+
+    _check(s.name in SAMPLER_NAMES, f"{key}.name={s.name!r}; valid: {list(SAMPLER_NAMES)}")
+    if s.name != "normal":
+        _check(s.num_knots is not None, f"{key} {s.name!r} needs {key}.num_knots (2 <= K <= H={horizon})")
+        _check(2 <= s.num_knots <= horizon, f"{key}.num_knots K={s.num_knots} must satisfy 2 <= K <= H={horizon}")
+    _check(s.noise_mode in NOISE_SCALE_MODES, f"{key}.noise_mode={s.noise_mode!r}; valid: {list(NOISE_SCALE_MODES)}")
+    _check(
+        math.isfinite(s.noise_correlation) and s.noise_correlation >= 0,
+        f"{key}.noise_correlation={s.noise_correlation} must be a finite length >= 0 in control steps (0: independent knots)",
+    )
+    _check(s.boundary in SPLINE_BOUNDARY_CONDITIONS, f"{key}.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}")
+
+
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
-    from .samplers import NOISE_SCALE_MODES, SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
     from .mppi import NOMINAL_MODES, WEIGHTINGS
 
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
@@ -189,22 +204,7 @@ def validate_run_config(cfg: Any) -> None:
     _check(m.nominal_mode in NOMINAL_MODES, f"mppi.nominal_mode={m.nominal_mode!r}; valid: {list(NOMINAL_MODES)}")
 
     s = cfg.sampler
-    _check(s.name in SAMPLER_NAMES, f"sampler.name={s.name!r}; valid: {list(SAMPLER_NAMES)}")
-    if s.name != "normal":
-        _check(s.num_knots is not None, f"sampler {s.name!r} needs sampler.num_knots (2 <= K <= H={m.horizon})")
-        _check(
-            2 <= s.num_knots <= m.horizon,
-            f"sampler.num_knots K={s.num_knots} must satisfy 2 <= K <= H={m.horizon}",
-        )
-    _check(s.noise_mode in NOISE_SCALE_MODES, f"sampler.noise_mode={s.noise_mode!r}; valid: {list(NOISE_SCALE_MODES)}")
-    _check(
-        math.isfinite(s.noise_correlation) and s.noise_correlation >= 0,
-        f"sampler.noise_correlation={s.noise_correlation} must be a finite length >= 0 in control steps (0: independent knots)",
-    )
-    _check(
-        s.boundary in SPLINE_BOUNDARY_CONDITIONS,
-        f"sampler.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}",
-    )
+    _check_sampler("sampler", s, m.horizon)
 
     b = cfg.backend
     _check(b.name in BACKENDS, f"backend.name={b.name!r}; valid: {list(BACKENDS)}")
@@ -243,16 +243,7 @@ def validate_run_config(cfg: Any) -> None:
         _check(model.timestep > 0, f"task.{which}.timestep={model.timestep} must be > 0")
         _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
     for i, sc in enumerate(cfg.batch_samplers):
-        _check(sc.name in SAMPLER_NAMES, f"batch_samplers[{i}].name={sc.name!r}; valid: {list(SAMPLER_NAMES)}")
-        if sc.name != "normal":
-            _check(
-                sc.num_knots is not None and 2 <= sc.num_knots <= m.horizon,
-                f"batch_samplers[{i}].num_knots K={sc.num_knots} must satisfy 2 <= K <= H={m.horizon}",
-            )
-        _check(
-            math.isfinite(sc.noise_correlation) and sc.noise_correlation >= 0,
-            f"batch_samplers[{i}].noise_correlation={sc.noise_correlation} must be a finite length >= 0 in control steps",
-        )
+        _check_sampler(f"batch_samplers[{i}]", sc, m.horizon)
     d = cfg.disturbance
     _check(d.push_impulse >= 0, f"disturbance.push_impulse={d.push_impulse} must be >= 0 (N s)")
     _check(d.push_interval_steps >= 1, f"disturbance.push_interval_steps={d.push_interval_steps} must be >= 1")

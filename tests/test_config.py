@@ -45,6 +45,9 @@ def test_defaults_are_the_papers_settings():
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
         ("task.planner_model.solver=pgs", r"solver='pgs'; valid: \['newton', 'cg'\]"),
         ("sampler.noise_correlation=-2", r"sampler.noise_correlation=-2.0 must be a finite length >= 0"),
+        # a batch's samplers get the same checks as the run's sampler, named by their index
+        ("batch_samplers=[{name: cubic, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
+        ("batch_samplers=[{name: bezier, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),
     ],
 )
 def test_bad_values_name_the_value_and_the_valid_range(override, match):
