@@ -15,8 +15,8 @@
 #   (EXTRA: overrides added to every job of together/in_turn, e.g. EXTRA="seed=10 disturbance.friction_scale=0.05,0.1")
 #   final:    the robustness sweep, and the GPU tests in a second process beside it
 #   mjw_compare: bench_backends at N = 1024 and 16384 (SAMPLES) on the staged mujoco-warp, then on /tmp/site_alt's
-#   open_work: the runs still open, chosen by the card: on an H100 the delay and friction sweeps, then the tests;
-#             on another card the GPU tests, then mjw_compare (one staged call; DEADLINE, else 560 s from its start)
+#   open_work: the runs still open, chosen by the card: on an H100 delay, friction, correlated noise, then the tests;
+#             on another card correlated noise on the paper grid (DEADLINE, else 560 s from its start; call again to go on)
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 MPLBACKEND=Agg
 OUT=${OUT:-/tmp/out}
@@ -127,17 +127,17 @@ case "${1:-}" in
       tail -n 2 "$OUT/bench_mjw_$site.err"
     done
     ;;
-  open_work)  # what docs/results/h100_session10 still lists, by the card this call got, in one call (DEADLINE, else 560 s)
+  open_work)  # what docs/results/h100_session10 still lists, by the card this call got (DEADLINE, else 560 s from
+    # its start); call it again on the warm machine to go on: finished episodes are skipped, killed ones resume
     export DEADLINE=${DEADLINE:-$(( $(date +%s) + 560 ))}
     card=$(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -n 1)
     echo "card: ${card:-none}" | tee "$OUT/open_work.log"
     case "$card" in
-      *H100*)  # delay and friction have run on an H200 and the CPU only; the tests in what they leave
-        EXPERIMENTS="robustness_delay_batched robustness_friction_batched" bash "$0" in_turn
+      *H100*)  # delay and friction have run on an H200 and the CPU only; then correlated noise, then the tests
+        EXPERIMENTS="robustness_delay_batched robustness_friction_batched correlation_batched" bash "$0" in_turn
         left=$(limit 560); [ "$left" -gt 200 ] && TESTS_TIMEOUT=$left bash "$0" tests ;;
-      *)  # an H200 has run the sweeps: the GPU tests (the 4000-step stairs episode), then the 4.1.0 timing
-        TESTS_TIMEOUT=$(limit 400) bash "$0" tests
-        left=$(limit 600); [ "$left" -gt 90 ] && SAMPLES=${SAMPLES:-1024} bash "$0" mjw_compare ;;
+      *)  # an H200 has run the robustness sweeps and the tests (session 21): correlated noise on the paper grid
+        EXPERIMENTS=correlation_batched bash "$0" in_turn ;;
     esac
     ;;
   *) echo "usage: $0 tests|bench|paper|sample_efficiency|robustness|together|quick|cpu_bench|first|in_turn|paper_tests|paper_then_tests|final|mjw_compare|open_work" >&2; exit 2 ;;
