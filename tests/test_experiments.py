@@ -41,6 +41,17 @@ def test_robustness_jobs_vary_only_their_disturbance():
     assert len(runs[0].batch_samplers) == 5
 
 
+def test_correlation_jobs_pack_the_correlated_samplers_on_the_paper_grid():
+    runs = [compose_config(overrides) for overrides, _ in experiment_jobs("correlation_batched")]
+    paper = compose_config(experiment_jobs("paper_batched")[0][0])
+    assert [run.task.name for run in runs] == ["walk_straight", "stairs", "big_box"]
+    assert [(s.name, s.num_knots, s.noise_correlation) for s in runs[0].batch_samplers] == [
+        ("normal", None, 6.5), ("normal", None, 13.0), ("normal", None, 26.0), ("cubic", 4, 13.0)]
+    # only the noise differs from the paper grid it is compared with
+    assert (runs[0].mppi, runs[0].seed, runs[0].num_episodes, runs[0].max_steps) == (
+        paper.mppi, paper.seed, paper.num_episodes, paper.max_steps)
+
+
 def test_an_unknown_experiment_names_the_choices():
     with pytest.raises(ConfigError, match=r"experiment='robustnes'.*robustness_batched"):
         experiment_jobs("robustnes")
