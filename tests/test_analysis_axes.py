@@ -59,3 +59,22 @@ def test_axis_and_smoothness_plots_are_written(tmp_path):
     paths += smoothness_plot(smoothness_summary(frame(), n_boot=100), tmp_path)
     assert sorted(p.name for p in paths) == ["stairs_N.png", "stairs_N.svg", "stairs_smoothness.png", "stairs_smoothness.svg"]
     assert all(p.stat().st_size > 5000 for p in paths if p.suffix == ".png")
+
+
+def test_a_setting_named_in_the_method_label_is_an_axis_of_the_unlabelled_method():
+    rows = []
+    for ell, label, successes in ((0.0, "Normal", 0), (6.5, "Normal (noise_correlation=6.5)", 2),
+                                  (13.0, "Normal (matched, noise_correlation=13)", 3)):
+        for seed in range(3):
+            ok = seed < successes
+            rows.append({"task": "stairs", "method": label, "seed": seed, "noise_correlation": ell, "N": 30,
+                         "max_steps": 4000, "success": ok, "failure_reason": "none" if ok else "timeout",
+                         "steps_to_goal": 1000 if ok else 4000, "steps_run": 1000 if ok else 4000,
+                         "ms_per_iter_mean": 1.0, "ms_per_iter_std": 0.1})
+    df = pd.DataFrame(rows)
+    assert swept_axes(df) == ["noise_correlation"]
+    s = summarize_axis(df, "noise_correlation", n_boot=100)
+    assert list(zip(s["noise_correlation"], s["method"])) == [(0.0, "Normal"), (6.5, "Normal"), (13.0, "Normal (matched)")]
+    np.testing.assert_allclose(s["success_pct"], [0.0, 200 / 3, 100.0])
+    # one labelled value per method is no sweep
+    assert swept_axes(df[df["noise_correlation"] > 0]) == []

@@ -29,7 +29,11 @@ AXES = {
     "plant_cone": "plant friction cone",
     "plant_timestep": "plant timestep (s)",
     "contact_solref": "plant contact solref (timeconst/dampratio)",
+    "noise_correlation": "knot-noise correlation length (control steps)",
 }
+# axes whose value the method's label also carries ("Normal (noise_correlation=13)", see
+# app.sampler_label): against the axis, the points of one method are those of its label without it
+LABELLED_AXES = ("noise_correlation",)
 SMOOTHNESS = {
     "action_rate": "action rate (rad/step)",
     "jerk_rms": "jerk RMS (rad/s^3)",
@@ -40,13 +44,28 @@ SMOOTHNESS = {
 REAL_TIME_BUDGET_MS = 10.0  # one MPPI iteration per control step at 100 Hz
 
 
+def without_axis_label(df: "pd.DataFrame", axis: str) -> "pd.DataFrame":
+    """A copy whose method labels drop the axis's qualifier ("Normal (noise_correlation=13)" ->
+    "Normal", "Normal (matched, noise_correlation=13)" -> "Normal (matched)"); other axes: df itself."""
+    if axis not in LABELLED_AXES or "method" not in df.columns:
+        return df
+    out = df.copy()
+    out["method"] = (out["method"].astype(str)
+                     .str.replace(rf"(, )?{axis}=[^,)]*", "", regex=True)
+                     .str.replace(r"\(, ", "(", regex=True)
+                     .str.replace(" ()", "", regex=False))
+    return out
+
+
 def swept_axes(df: "pd.DataFrame") -> list[str]:
     """The AXES columns that take more than one value within some (task, method).
 
     A value that differs only between tasks (each task's plant cone, say) is a setting, not a sweep.
+    For LABELLED_AXES the method is its label without the axis's qualifier.
     """
     keys = [k for k in ("task", "method") if k in df.columns]
-    return [a for a in AXES if a in df.columns and (df.groupby(keys)[a].nunique(dropna=True) > 1).any()]
+    return [a for a in AXES if a in df.columns
+            and (without_axis_label(df, a).groupby(keys)[a].nunique(dropna=True) > 1).any()]
 
 
 def summarize_axis(df: "pd.DataFrame", axis: str, **summary_kwargs) -> "pd.DataFrame":
@@ -55,6 +74,7 @@ def summarize_axis(df: "pd.DataFrame", axis: str, **summary_kwargs) -> "pd.DataF
 
     if axis not in df.columns:
         raise ValueError(f"column {axis!r} is not in the results; swept columns found: {swept_axes(df)}")
+    df = without_axis_label(df, axis)
     parts = []
     for value in sorted(df[axis].dropna().unique()):
         part = summarize(df[df[axis] == value], **summary_kwargs)
