@@ -103,6 +103,14 @@ def test_load_runs_normalises_empty_failure_reason(tmp_path: Path):
     assert list(df["failure_reason"]) == ["none", "unknown"]
 
 
+def test_load_runs_reads_results_older_than_noise_correlation_as_independent_noise(tmp_path: Path):
+    write_results(tmp_path / "old", [row(method="Normal", sampler="normal", num_knots=None)])
+    write_results(tmp_path / "new", [row(method="Normal (noise_correlation=13)", sampler="normal", num_knots=None,
+                                         noise_correlation=13.0)])
+    df = load_runs([tmp_path / "old", tmp_path / "new"]).sort_values("noise_correlation")
+    assert list(df["noise_correlation"]) == [0.0, 13.0] and df["noise_correlation"].dtype == float
+
+
 def test_load_runs_missing_dir_names_path(tmp_path: Path):
     missing = tmp_path / "nope"
     with pytest.raises(FileNotFoundError, match="nope"):

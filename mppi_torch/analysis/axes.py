@@ -29,7 +29,7 @@ AXES = {
     "plant_cone": "plant friction cone",
     "plant_timestep": "plant timestep (s)",
     "contact_solref": "plant contact solref (timeconst/dampratio)",
-    "noise_correlation": "knot-noise correlation length (control steps)",
+    "noise_correlation": "noise correlation length (control steps)",
 }
 # axes whose value the method's label also carries ("Normal (noise_correlation=13)", see
 # app.sampler_label): against the axis, the points of one method are those of its label without it

@@ -66,6 +66,9 @@ FLOAT_COLUMNS: tuple[str, ...] = (
     "lambda", "ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z",
 )
 STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
+# Settings that results written before the setting existed leave out: those runs ran at this value
+# (independent knot noise), so pooling old and new sweeps puts them on the same axis.
+DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {"noise_correlation": 0.0}
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
 EPISODE_COLUMNS: tuple[str, ...] = (
     "task", "method", "variant", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
@@ -208,6 +211,9 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
             df[col] = df[col].map(lambda v: None if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
     for col in FLOAT_COLUMNS:
         df[col] = pd.to_numeric(df[col], errors="coerce").astype(float)
+    for col, default in DEFAULTS_OF_LATER_SETTINGS.items():
+        if col in df.columns:
+            df[col] = df[col].fillna(default)
     for col in INT_COLUMNS:
         values = pd.to_numeric(df[col], errors="coerce")
         df[col] = values.astype("int64") if values.notna().all() else values.round().astype("Int64")
