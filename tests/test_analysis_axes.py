@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from mppi_torch.analysis.axes import (
-    axis_plot, format_axis_table, format_smoothness_table, smoothness_plot, smoothness_summary, summarize_axis,
+    axis_plot, dodged, format_axis_table, format_smoothness_table, smoothness_plot, smoothness_summary, summarize_axis,
     swept_axes,
 )
 
@@ -59,6 +59,17 @@ def test_axis_and_smoothness_plots_are_written(tmp_path):
     paths += smoothness_plot(smoothness_summary(frame(), n_boot=100), tmp_path)
     assert sorted(p.name for p in paths) == ["stairs_N.png", "stairs_N.svg", "stairs_smoothness.png", "stairs_smoothness.svg"]
     assert all(p.stat().st_size > 5000 for p in paths if p.suffix == ".png")
+
+
+def test_dodged_points_stay_nearer_their_own_value_than_any_other():
+    # Normal swept over the lengths, the other methods only at 0: the session-22 plot put
+    # Normal's ell = 1.5 at 0.9 because the shift scaled with that method's own span
+    values = np.array([0.0, 1.5, 3.25, 6.5, 13.0, 26.0])
+    for index in range(5):
+        moved = dodged(values, values, index, 5)
+        assert np.abs(moved - values).max() <= 0.2 * 1.5 + 1e-12
+    assert np.allclose(dodged(values, values, 2, 5), values)  # the middle method is not moved
+    assert dodged(np.array([64.0]), np.array([16.0, 64.0]), 0, 2, log=True)[0] < 64.0
 
 
 def test_a_setting_named_in_the_method_label_is_an_axis_of_the_unlabelled_method():

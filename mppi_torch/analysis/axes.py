@@ -165,6 +165,20 @@ def load_bench_timing(path: str | os.PathLike, backend: str = "warp", variant: s
     return pd.DataFrame({"N": [p["N"] for p in points], "iteration_ms": [p["iteration_ms"] for p in points]}).sort_values("N")
 
 
+def dodged(x: np.ndarray, values: np.ndarray, index: int, count: int, *, log: bool = False) -> np.ndarray:
+    """x moved sideways for method number index of count, so equal success rates stay visible.
+
+    On a linear axis all methods stay within a fifth of the gap between the two nearest of the
+    task's values, so no point sits nearer another value than its own; on a log axis (N) each
+    method is a fixed factor away.
+    """
+    dodge = index - (count - 1) / 2
+    if log:
+        return x * 2 ** (0.03 * dodge)
+    gap = np.diff(np.unique(values)).min() if len(np.unique(values)) > 1 else 1.0
+    return x + 0.4 * gap / max(count - 1, 1) * dodge
+
+
 def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLike, *,
               formats: Sequence[str] = ("png", "svg"), timing: "pd.DataFrame | None" = None) -> list[Path]:
     """Per task: success rate (with Wilson CIs) and steps to goal against the swept value.
@@ -185,13 +199,11 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
         ax.remove()
         top, bottom = fig.subplots(2, 1, sharex=True)
         methods = ordered(rows["method"], METHOD_ORDER)
+        values = np.unique(rows[axis].to_numpy(dtype=float)) if numeric else np.arange(rows[axis].nunique(), dtype=float)
         for i, method in enumerate(methods):
             r = rows[rows["method"] == method].sort_values(axis)
-            x = r[axis].to_numpy(dtype=float) if numeric else np.arange(len(r), dtype=float)
-            # methods side by side around each value, so equal success rates stay visible
-            dodge = i - (len(methods) - 1) / 2
-            span = (np.ptp(x) if len(x) > 1 else 1.0) or 1.0
-            x_top = x * 2 ** (0.03 * dodge) if axis == "N" else x + 0.012 * span * dodge
+            x = r[axis].to_numpy(dtype=float) if numeric else np.searchsorted(sorted(rows[axis].unique()), r[axis]).astype(float)
+            x_top = dodged(x, values, i, len(methods), log=axis == "N")
             err = np.vstack([(r.success_pct - r.success_ci_low).clip(lower=0), (r.success_ci_high - r.success_pct).clip(lower=0)])
             top.errorbar(x_top, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=shown_method(method))
             bottom.plot(x, r.steps_capped_mean, marker="o", color=colours[method], label=shown_method(method))
