@@ -11,6 +11,7 @@
 # (.warpcache/warp_cache.tgz, 3 MB), when present, rides with the first chunk where it fits, else in
 # a call of its own. The script prints the device calls: make the first alone, and the rest back to
 # back once it has found a machine (after a refused start each of the others would ask for one again).
+# It also prints the same chunks in fewer calls for a tree without docs/results (session 23: 2 calls, not 4).
 set -euo pipefail
 cd "$(git rev-parse --show-toplevel)"
 work=${TMPDIR:-/tmp}/stage-site
@@ -87,3 +88,24 @@ for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* 
 alt_carry=""; [ -n "$alt_unpack" ] && alt_carry=", \".whl_alt\""
 echo "  carry [\".whl$chunks\"$alt_carry]  cp .whl$chunks/* /tmp/stage/$alt_unpack && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && bash bench/gpu_session.sh open_work"
 echo "  (open_work: the runs still open, by the card; any other stage of bench/gpu_session.sh in its place)"
+# Fewer calls: docs/results is most of the tracked tree (28 of 29 MiB in session 23) and nothing on the
+# device reads it, so with it moved out of the working tree for the calls several chunks share one call.
+# Each call less is one chance less for the warm machine to be lost between calls.
+lean_bytes=$(( tree_bytes - $(git ls-files -z docs/results | xargs -0 stat -c %s | awk '{s += $1} END {print s + 0}') ))
+chunk_bytes=$(stat -c %s .whl1/sx00)
+per_call=$(( (limit - (4 << 20) - lean_bytes - cache_bytes) / chunk_bytes ))
+if [ "$per_call" -ge 2 ]; then
+  lean_calls=$(( (chunks + per_call - 1) / per_call ))
+  echo "or in $lean_calls calls, with docs/results out of the tree meanwhile (mv docs/results /tmp/held_results; back with mv /tmp/held_results docs/results after the last call or a refusal):"
+  for call in $(seq 1 "$lean_calls"); do
+    first=$(( (call - 1) * per_call + 1 )); last=$(( call * per_call )); [ "$last" -gt "$chunks" ] && last=$chunks
+    carry=""; files=""
+    for i in $(seq "$first" "$last"); do carry="$carry, \".whl$i\""; files="$files .whl$i/*"; done
+    cmd="mkdir -p /tmp/stage && cp$files /tmp/stage/"
+    if [ "$call" -eq 1 ] && [ "$cache_bytes" -gt 0 ]; then carry="$carry, \".warpcache\""; cmd="$restore_cache && $cmd"; fi
+    if [ "$call" -eq "$lean_calls" ]; then
+      cmd="$cmd && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && bash bench/gpu_session.sh open_work"
+    fi
+    echo "  carry [${carry#, }]  $cmd"
+  done
+fi
