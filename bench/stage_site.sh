@@ -86,7 +86,8 @@ fi
 for i in $(seq 2 $(( chunks - 1 ))); do echo "  carry [\".whl$i\"]  cp .whl$i/* /tmp/stage/"; done
 [ -n "${alt_call:-}" ] && echo "$alt_call"
 alt_carry=""; [ -n "$alt_unpack" ] && alt_carry=", \".whl_alt\""
-echo "  carry [\".whl$chunks\"$alt_carry]  cp .whl$chunks/* /tmp/stage/$alt_unpack && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && bash bench/gpu_session.sh open_work"
+unpack_and_run="mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && bash bench/gpu_session.sh open_work"
+echo "  carry [\".whl$chunks\"$alt_carry]  cp .whl$chunks/* /tmp/stage/$alt_unpack && $unpack_and_run"
 echo "  (open_work: the runs still open, by the card; any other stage of bench/gpu_session.sh in its place)"
 # Fewer calls: docs/results is most of the tracked tree (28 of 29 MiB in session 23) and nothing on the
 # device reads it, so with it moved out of the working tree for the calls several chunks share one call.
@@ -104,7 +105,7 @@ if [ "$per_call" -ge 2 ]; then
     cmd="mkdir -p /tmp/stage && cp$files /tmp/stage/"
     if [ "$call" -eq 1 ] && [ "$cache_bytes" -gt 0 ]; then carry="$carry, \".warpcache\""; cmd="$restore_cache && $cmd"; fi
     if [ "$call" -eq "$lean_calls" ]; then
-      cmd="$cmd && mkdir -p /tmp/site && cat /tmp/stage/sx* | xz -dc -T0 | tar xf - -C /tmp/site && export PYTHONPATH=/tmp/site:\$PWD WARP_CACHE_RESTORED=1 MPLBACKEND=Agg && bash bench/gpu_session.sh open_work"
+      cmd="$cmd && $unpack_and_run"
     fi
     echo "  carry [${carry#, }]  $cmd"
   done

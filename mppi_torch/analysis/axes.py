@@ -175,7 +175,8 @@ def dodged(x: np.ndarray, values: np.ndarray, index: int, count: int, *, log: bo
     dodge = index - (count - 1) / 2
     if log:
         return x * 2 ** (0.03 * dodge)
-    gap = np.diff(np.unique(values)).min() if len(np.unique(values)) > 1 else 1.0
+    distinct = np.unique(values)
+    gap = np.diff(distinct).min() if len(distinct) > 1 else 1.0
     return x + 0.4 * gap / max(count - 1, 1) * dodge
 
 
@@ -199,10 +200,12 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
         ax.remove()
         top, bottom = fig.subplots(2, 1, sharex=True)
         methods = ordered(rows["method"], METHOD_ORDER)
-        values = np.unique(rows[axis].to_numpy(dtype=float)) if numeric else np.arange(rows[axis].nunique(), dtype=float)
+        # a non-numeric axis is drawn at its categories' positions 0, 1, ...
+        categories = sorted(rows[axis].unique())
+        values = np.asarray(categories, dtype=float) if numeric else np.arange(len(categories), dtype=float)
         for i, method in enumerate(methods):
             r = rows[rows["method"] == method].sort_values(axis)
-            x = r[axis].to_numpy(dtype=float) if numeric else np.searchsorted(sorted(rows[axis].unique()), r[axis]).astype(float)
+            x = r[axis].to_numpy(dtype=float) if numeric else np.searchsorted(categories, r[axis]).astype(float)
             x_top = dodged(x, values, i, len(methods), log=axis == "N")
             err = np.vstack([(r.success_pct - r.success_ci_low).clip(lower=0), (r.success_ci_high - r.success_pct).clip(lower=0)])
             top.errorbar(x_top, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=shown_method(method))
@@ -223,7 +226,7 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
             for a in (top, bottom, right):
                 a.set_xscale("log", base=2)
         if not numeric:
-            bottom.set_xticks(np.arange(rows[axis].nunique()), sorted(rows[axis].unique()))
+            bottom.set_xticks(values, categories)
         top.set_ylabel("success (%)")
         top.set_ylim(-5, 105)
         bottom.set_ylabel("steps to goal (failures at cap)")
