@@ -16,6 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
                      validate_run_config)
+from .labels import method_label, qualifier
 from .versions import installed_versions
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
@@ -45,8 +46,8 @@ def sampler_label(sampler: SamplerConfig) -> str:
     ]
     qualifiers = [] if sampler.noise_mode == "paper" else [sampler.noise_mode]
     if sampler.noise_correlation > 0:
-        qualifiers.append(f"noise_correlation={sampler.noise_correlation:g}")
-    return f"{name} ({', '.join(qualifiers)})" if qualifiers else name
+        qualifiers.append(qualifier("noise_correlation", sampler.noise_correlation))
+    return method_label(name, qualifiers)
 
 
 # Override keys that another result column records (task, method, seed, N, the disturbance's

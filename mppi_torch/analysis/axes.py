@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from ..labels import without_qualifier
 from .plots import _colours, _new_figure, _save, shown_method
 from .tables import METHOD_ORDER, _group_rng, bootstrap_mean_ci, ordered, summarize
 
@@ -32,7 +33,7 @@ AXES = {
     "noise_correlation": "noise correlation length (control steps)",
 }
 # axes whose value the method's label also carries ("Normal (noise_correlation=13)", see
-# app.sampler_label): against the axis, the points of one method are those of its label without it
+# mppi_torch.labels): against the axis, the points of one method are those of its label without it
 LABELLED_AXES = ("noise_correlation",)
 SMOOTHNESS = {
     "action_rate": "action rate (rad/step)",
@@ -50,10 +51,7 @@ def without_axis_label(df: "pd.DataFrame", axis: str) -> "pd.DataFrame":
     if axis not in LABELLED_AXES or "method" not in df.columns:
         return df
     out = df.copy()
-    out["method"] = (out["method"].astype(str)
-                     .str.replace(rf"(, )?{axis}=[^,)]*", "", regex=True)
-                     .str.replace(r"\(, ", "(", regex=True)
-                     .str.replace(" ()", "", regex=False))
+    out["method"] = out["method"].astype(str).map(lambda label: without_qualifier(label, axis))
     return out
 
 

@@ -1,0 +1,35 @@
+"""Method labels: the paper's name of a method, with the qualifiers that a run's settings add.
+
+``"Normal (matched, noise_correlation=13)"`` is the method ``Normal`` with two qualifiers. The
+runner writes labels with :func:`method_label`; the analysis takes one qualifier off again with
+:func:`without_qualifier` to draw a method's points against the value that qualifier names. Both
+live here so that the format is written down once.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Sequence
+
+
+def qualifier(key: str, value: float) -> str:
+    """The qualifier that records a numeric setting, e.g. ``noise_correlation=6.5``."""
+    return f"{key}={value:g}"
+
+
+def method_label(name: str, qualifiers: Sequence[str] = ()) -> str:
+    """``name`` with its qualifiers in parentheses, or ``name`` alone when there are none."""
+    return f"{name} ({', '.join(qualifiers)})" if qualifiers else name
+
+
+def without_qualifier(label: str, key: str) -> str:
+    """``label`` without its ``key=...`` qualifier; any suffix after the parentheses stays.
+
+    ``"Normal (matched, noise_correlation=13) [dt 0.005]"`` -> ``"Normal (matched) [dt 0.005]"``;
+    a label without that qualifier comes back unchanged.
+    """
+    match = re.match(r"^(?P<name>.*?) \((?P<qualifiers>[^()]*)\)(?P<suffix>.*)$", label)
+    if match is None:
+        return label
+    kept = [q for q in match["qualifiers"].split(", ") if not q.startswith(f"{key}=")]
+    return method_label(match["name"], kept) + match["suffix"]
