@@ -489,3 +489,27 @@ def test_a_sweep_over_n_is_not_set_beside_the_paper(tmp_path: Path):
     paths = write_report(tmp_path / "sweep", tmp_path / "report", n_boot=20)
     assert "paper_comparison" not in paths and not (tmp_path / "report" / "paper_comparison.md").exists()
     assert (tmp_path / "report" / "tables_N.md").is_file()
+
+
+def test_a_report_over_a_disturbance_draws_the_correlation_lengths_as_methods_not_as_an_axis(tmp_path: Path):
+    """White and correlated Normal under two delays: the delay figure keeps them apart by label; a
+    figure against the correlation length would pool both delays in each point."""
+    rows = []
+    for delay in (0, 12):
+        for ell, label in ((0.0, "Normal"), (6.5, "Normal (noise_correlation=6.5)")):
+            rows += [row(method=label, sampler="normal", num_knots=40, noise_correlation=ell, action_delay_steps=delay, seed=s)
+                     for s in range(2)]
+    write_results(tmp_path / "sweep" / "runs", rows)
+    paths = write_report(tmp_path / "sweep", n_boot=50)
+    assert "action_delay_steps" in paths and "noise_correlation" not in paths
+    assert not list((tmp_path / "sweep" / "report").glob("*noise_correlation*"))
+    table = (tmp_path / "sweep" / "report" / "tables_action_delay_steps.md").read_text()
+    assert "| Normal | Normal (noise_correlation=6.5) |" in table and "pools" not in table
+
+
+def test_an_axis_table_says_when_its_cells_pool_another_swept_axis(tmp_path: Path):
+    rows = [row(action_delay_steps=d, friction_scale=f, seed=s) for d, f in ((0, 1.0), (12, 1.0), (0, 0.05)) for s in range(2)]
+    write_results(tmp_path / "sweep" / "runs", rows)
+    write_report(tmp_path / "sweep", n_boot=50)
+    table = (tmp_path / "sweep" / "report" / "tables_friction_scale.md").read_text()
+    assert "Each cell pools the episodes at every value of action_delay_steps" in table

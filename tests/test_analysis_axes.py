@@ -5,8 +5,8 @@ import pandas as pd
 import pytest
 
 from mppi_torch.analysis.axes import (
-    axis_plot, dodged, format_axis_table, format_smoothness_table, smoothness_plot, smoothness_summary, summarize_axis,
-    swept_axes,
+    axis_plot, dodged, format_axis_table, format_smoothness_table, reference_methods, smoothness_plot,
+    smoothness_summary, summarize_axis, swept_axes,
 )
 
 
@@ -89,3 +89,17 @@ def test_a_setting_named_in_the_method_label_is_an_axis_of_the_unlabelled_method
     np.testing.assert_allclose(s["success_pct"], [0.0, 200 / 3, 100.0])
     # one labelled value per method is no sweep
     assert swept_axes(df[df["noise_correlation"] > 0]) == []
+
+
+def test_methods_run_at_one_correlation_length_are_levels_of_the_figure(tmp_path):
+    rows = []
+    for ell, label in ((0.0, "Normal"), (6.5, "Normal (noise_correlation=6.5)"), (13.0, "Normal (noise_correlation=13)"),
+                       (0.0, "CubicSpline-k4")):
+        for seed in range(2):
+            rows.append({"task": "stairs", "method": label, "seed": seed, "noise_correlation": ell, "N": 30,
+                         "max_steps": 4000, "success": True, "failure_reason": "none", "steps_to_goal": 1000,
+                         "steps_run": 1000, "ms_per_iter_mean": 1.0, "ms_per_iter_std": 0.1})
+    s = summarize_axis(pd.DataFrame(rows), "noise_correlation", n_boot=50)
+    assert reference_methods(s, "noise_correlation") == ["CubicSpline-k4"]
+    assert reference_methods(s.assign(N=s["noise_correlation"]), "N") == []  # a sweep of N keeps its points only
+    assert [p.name for p in axis_plot(s, "noise_correlation", tmp_path, formats=("png",))] == ["stairs_noise_correlation.png"]

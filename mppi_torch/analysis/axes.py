@@ -178,6 +178,19 @@ def dodged(x: np.ndarray, values: np.ndarray, index: int, count: int, *, log: bo
     return x + 0.4 * gap / max(count - 1, 1) * dodge
 
 
+def reference_methods(rows: "pd.DataFrame", axis: str) -> list[str]:
+    """Methods of one task's rows that are also drawn as dashed levels across the figure.
+
+    On a labelled axis (the noise correlation) a method measured at one value only, while the
+    figure spans several, was not swept along it: CubicSpline-k4 beside Normal's correlation
+    lengths is a level to compare against, which a lone point at 0 hides in the corner.
+    """
+    if axis not in LABELLED_AXES or rows[axis].nunique() < 2:
+        return []
+    counts = rows.groupby("method")[axis].nunique()
+    return [m for m in ordered(rows["method"], METHOD_ORDER) if counts[m] == 1]
+
+
 def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLike, *,
               formats: Sequence[str] = ("png", "svg"), timing: "pd.DataFrame | None" = None) -> list[Path]:
     """Per task: success rate (with Wilson CIs) and steps to goal against the swept value.
@@ -185,7 +198,8 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
     For axis N the second panel also carries ms per iteration (right axis, dashed: as the runs
     measured it) and the 100 Hz real-time budget, so one figure shows the cheapest method that
     succeeds in real time. timing (N, iteration_ms; see load_bench_timing) adds the bench's clean
-    one-controller time as a black line, over the sweep's range of N.
+    one-controller time as a black line, over the sweep's range of N. On the noise correlation,
+    methods run at one value only are also drawn as dashed levels (`reference_methods`).
     """
     out, paths = Path(out_dir), []
     colours = _colours(axis_summary)
@@ -198,6 +212,7 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
         ax.remove()
         top, bottom = fig.subplots(2, 1, sharex=True)
         methods = ordered(rows["method"], METHOD_ORDER)
+        levels = reference_methods(rows, axis)
         # a non-numeric axis is drawn at its categories' positions 0, 1, ...
         categories = sorted(rows[axis].unique())
         values = np.asarray(categories, dtype=float) if numeric else np.arange(len(categories), dtype=float)
@@ -208,6 +223,9 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
             err = np.vstack([(r.success_pct - r.success_ci_low).clip(lower=0), (r.success_ci_high - r.success_pct).clip(lower=0)])
             top.errorbar(x_top, r.success_pct, yerr=err, marker="o", capsize=3, color=colours[method], label=shown_method(method))
             bottom.plot(x, r.steps_capped_mean, marker="o", color=colours[method], label=shown_method(method))
+            if method in levels:
+                top.axhline(r.success_pct.iloc[0], color=colours[method], linestyle="--", alpha=0.5)
+                bottom.axhline(r.steps_capped_mean.iloc[0], color=colours[method], linestyle="--", alpha=0.5)
         if axis == "N":
             right = bottom.twinx()
             for method in ordered(rows["method"], METHOD_ORDER):
@@ -228,9 +246,9 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
         top.set_ylabel("success (%)")
         top.set_ylim(-5, 105)
         bottom.set_ylabel("steps to goal (failures at cap)")
-        bottom.set_xlabel(AXES.get(axis, axis))
+        bottom.set_xlabel(AXES.get(axis, axis) + ("\n(dashed: the level of a method run at one value only)" if levels else ""))
         top.legend(fontsize=7, loc="lower right")
-        top.set_title(f"{task}: success and steps against {AXES.get(axis, axis)}")
+        top.set_title(f"{task}: success and steps against {AXES.get(axis, axis)}", wrap=True)
         paths += _save(fig, out, f"{task}_{axis}", formats)
     return paths
 

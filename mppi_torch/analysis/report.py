@@ -104,8 +104,8 @@ def _write_pooled(pooled, out: Path) -> dict[str, Path]:
 def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[str, Path | list[Path]]:
     """Tables and plots of every swept axis found in the results, and of smoothness."""
     from ..io import write_text
-    from .axes import (axis_plot, format_axis_table, format_smoothness_table, load_bench_timing, smoothness_plot,
-                       smoothness_summary, summarize_axis, swept_axes)
+    from .axes import (LABELLED_AXES, axis_plot, format_axis_table, format_smoothness_table, load_bench_timing,
+                       smoothness_plot, smoothness_summary, summarize_axis, swept_axes)
     from .tables import TASK_ORDER, ordered
 
     paths: dict[str, Path | list[Path]] = {}
@@ -114,11 +114,19 @@ def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[s
         text = "\n\n".join(f"## {task}\n\n{format_smoothness_table(smooth, task)}" for task in ordered(smooth["task"], TASK_ORDER))
         paths["smoothness_table"] = write_text(out / "smoothness.md", "# Control smoothness (mean [95% bootstrap CI])\n\n" + text + "\n")
         paths["smoothness"] = smoothness_plot(smooth, out)
-    for axis in swept_axes(df):
+    axes = swept_axes(df)
+    unlabelled = [a for a in axes if a not in LABELLED_AXES]
+    for axis in axes:
+        if axis in LABELLED_AXES and unlabelled:
+            # against it each point would pool every value of the other axis; its values are
+            # already separate methods (by their labels) in that axis's table and figure
+            continue
+        others = [a for a in unlabelled if a != axis]
+        note = f"Each cell pools the episodes at every value of {', '.join(others)}, also swept here.\n\n" if others else ""
         summary = summarize_axis(df, axis, n_boot=n_boot, seed=seed)
         text = "\n\n".join(f"## {task}\n\n{format_axis_table(summary, axis, task)}" for task in ordered(summary["task"], TASK_ORDER))
         paths[f"{axis}_summary"] = write_csv(summary, out / f"summary_{axis}.csv")
-        paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", f"# Against {axis}\n\n" + text + "\n")
+        paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", f"# Against {axis}\n\n" + note + text + "\n")
         bench = load_bench_timing(timing) if (timing is not None and axis == "N") else None
         paths[axis] = axis_plot(summary, axis, out, timing=bench)
     return paths
