@@ -111,6 +111,14 @@ def test_load_runs_reads_results_older_than_noise_correlation_as_independent_noi
     assert list(df["noise_correlation"]) == [0.0, 13.0] and df["noise_correlation"].dtype == float
 
 
+def test_results_older_than_the_disturbances_are_read_as_undisturbed(tmp_path: Path):
+    # session 24: the stairs delay report lost a nominal k4 episode written before the delay existed
+    write_results(tmp_path / "old", [row(seed=0)])
+    write_results(tmp_path / "new", [row(seed=1, push_impulse=0.0, friction_scale=0.05, payload_mass=0.0, action_delay_steps=4)])
+    old = load_runs([tmp_path / "old", tmp_path / "new"]).sort_values("seed").iloc[0]
+    assert (old.push_impulse, old.friction_scale, old.payload_mass, old.action_delay_steps) == (0.0, 1.0, 0.0, 0)
+
+
 def test_load_runs_missing_dir_names_path(tmp_path: Path):
     missing = tmp_path / "nope"
     with pytest.raises(FileNotFoundError, match="nope"):

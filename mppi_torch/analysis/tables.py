@@ -67,8 +67,10 @@ FLOAT_COLUMNS: tuple[str, ...] = (
 )
 STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
 # Settings that results written before the setting existed leave out: those runs ran at this value
-# (independent knot noise), so pooling old and new sweeps puts them on the same axis.
-DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {"noise_correlation": 0.0}
+# (independent knot noise, no disturbance), so pooling old and new sweeps puts them on the same axis.
+DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
+    "noise_correlation": 0.0, "push_impulse": 0.0, "friction_scale": 1.0, "payload_mass": 0.0, "action_delay_steps": 0,
+}
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
 EPISODE_COLUMNS: tuple[str, ...] = (
     "task", "method", "variant", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
