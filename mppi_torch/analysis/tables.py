@@ -48,6 +48,8 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
 import numpy as np
 
+from ..config import DisturbanceSettings, SamplerConfig
+
 if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
     import pandas as pd
 
@@ -66,10 +68,11 @@ FLOAT_COLUMNS: tuple[str, ...] = (
     "lambda", "ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z",
 )
 STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
-# Settings that results written before the setting existed leave out: those runs ran at this value
-# (independent knot noise, no disturbance), so pooling old and new sweeps puts them on the same axis.
+# Settings that results written before the setting existed leave out: those runs ran at the schema's
+# default (independent knot noise, no disturbance), so pooling old and new sweeps puts them on the same axis.
 DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
-    "noise_correlation": 0.0, "push_impulse": 0.0, "friction_scale": 1.0, "payload_mass": 0.0, "action_delay_steps": 0,
+    "noise_correlation": SamplerConfig.noise_correlation,
+    **{name: getattr(DisturbanceSettings, name) for name in ("push_impulse", "friction_scale", "payload_mass", "action_delay_steps")},
 }
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
 EPISODE_COLUMNS: tuple[str, ...] = (
