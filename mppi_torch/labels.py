@@ -1,9 +1,10 @@
 """Method labels: the paper's name of a method, with the qualifiers that a run's settings add.
 
 ``"Normal (matched, noise_correlation=13)"`` is the method ``Normal`` with two qualifiers. The
-runner writes labels with :func:`method_label`; the analysis takes one qualifier off again with
-:func:`without_qualifier` to draw a method's points against the value that qualifier names. Both
-live here so that the format is written down once.
+runner writes labels with :func:`method_label`; the analysis adds the settings that vary within a
+table with :func:`with_qualifiers` and takes one qualifier off again with :func:`without_qualifier`
+to draw a method's points against the value that qualifier names. All live here so that the format
+is written down once.
 """
 
 from __future__ import annotations
@@ -22,13 +23,27 @@ def method_label(name: str, qualifiers: Sequence[str] = ()) -> str:
     return f"{name} ({', '.join(qualifiers)})" if qualifiers else name
 
 
+_QUALIFIED = re.compile(r"^(?P<name>.*?) \((?P<qualifiers>[^()]*)\)(?P<suffix>.*)$")
+
+
+def with_qualifiers(label: str, qualifiers: Sequence[str]) -> str:
+    """``label`` with ``qualifiers`` added after those it has, so a label keeps one pair of parentheses.
+
+    ``with_qualifiers("Normal (matched)", ["nominal_mode=knots"])`` -> ``"Normal (matched, nominal_mode=knots)"``.
+    """
+    match = _QUALIFIED.match(label)
+    if match is None:
+        return method_label(label, qualifiers)
+    return method_label(match["name"], match["qualifiers"].split(", ") + list(qualifiers)) + match["suffix"]
+
+
 def without_qualifier(label: str, key: str) -> str:
     """``label`` without its ``key=...`` qualifier; any suffix after the parentheses stays.
 
     ``"Normal (matched, noise_correlation=13) [dt 0.005]"`` -> ``"Normal (matched) [dt 0.005]"``;
     a label without that qualifier comes back unchanged.
     """
-    match = re.match(r"^(?P<name>.*?) \((?P<qualifiers>[^()]*)\)(?P<suffix>.*)$", label)
+    match = _QUALIFIED.match(label)
     if match is None:
         return label
     kept = [q for q in match["qualifiers"].split(", ") if not q.startswith(f"{key}=")]

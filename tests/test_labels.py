@@ -1,6 +1,6 @@
 import pytest
 
-from mppi_torch.labels import method_label, qualifier, without_qualifier
+from mppi_torch.labels import method_label, qualifier, with_qualifiers, without_qualifier
 
 
 @pytest.mark.parametrize("others", [[], ["matched"], ["matched", "weighting=softmax"]])
@@ -18,3 +18,10 @@ def test_labels_without_the_qualifier_come_back_unchanged():
 def test_qualifier_prints_numbers_without_trailing_zeros():
     assert qualifier("noise_correlation", 13.0) == "noise_correlation=13"
     assert method_label("CubicSpline-k4", [qualifier("noise_correlation", 3.25)]) == "CubicSpline-k4 (noise_correlation=3.25)"
+
+
+def test_with_qualifiers_adds_to_the_qualifiers_a_label_has():
+    assert with_qualifiers("Bezier-cp4", ["nominal_mode=knots"]) == "Bezier-cp4 (nominal_mode=knots)"
+    assert with_qualifiers("Normal (matched)", ["nominal_mode=knots"]) == "Normal (matched, nominal_mode=knots)"
+    assert with_qualifiers("Normal (matched) [dt 0.005]", ["a=1", "b=2"]) == "Normal (matched, a=1, b=2) [dt 0.005]"
+    assert with_qualifiers("CubicSpline-k4", []) == "CubicSpline-k4"

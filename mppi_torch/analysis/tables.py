@@ -49,6 +49,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 import numpy as np
 
 from ..config import DisturbanceSettings, SamplerConfig
+from ..labels import with_qualifiers
 
 if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
     import pandas as pd
@@ -376,8 +377,10 @@ def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
         varying = [c for c in present if group[c].nunique(dropna=False) > 1]
         if not varying:
             continue
-        qualifier = group[varying].astype(str).apply(lambda r: ", ".join(f"{c}={v}" for c, v in r.items()), axis=1)
-        out.loc[group.index, "method"] = group["method"] + " (" + qualifier + ")"
+        out.loc[group.index, "method"] = [
+            with_qualifiers(method, [f"{c}={v}" for c, v in zip(varying, values)])
+            for method, values in zip(group["method"], group[varying].astype(str).itertuples(index=False))
+        ]
     return out
 
 
