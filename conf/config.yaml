@@ -22,6 +22,7 @@ mppi:
   temperature: 0.1
   weighting: minmax      # reference code: min-max normalised costs; 'softmax' = paper eq. 3 on raw costs
   nominal_mode: trajectory
+  assumed_delay_steps: 0 # the plant delay (control steps) the planner plans around; 0 = none, the paper
 
 hydra:
   job:

@@ -56,7 +56,7 @@ def sampler_label(sampler: SamplerConfig) -> str:
 RECORDED_ELSEWHERE = frozenset({
     "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "seed", "num_episodes",
     "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
-    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "max_steps", "task.plant_model.cone",
+    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "max_steps", "task.plant_model.cone",
     "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
     "disturbance.push_duration_steps", "disturbance.friction_scale", "disturbance.payload_mass",
     "disturbance.action_delay_steps", "disturbance.contact_solref", "output_dir",
@@ -108,6 +108,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "lambda": cfg.mppi.temperature,
         "weighting": cfg.mppi.weighting,
         "nominal_mode": cfg.mppi.nominal_mode,
+        "assumed_delay_steps": cfg.mppi.assumed_delay_steps,
         "noise_mode": sampler.noise_mode,
         "noise_correlation": sampler.noise_correlation,
         "max_steps": cfg.max_steps,

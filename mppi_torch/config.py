@@ -126,6 +126,9 @@ class MPPISettings:
     temperature: float = 0.1
     weighting: str = "minmax"
     nominal_mode: str = "trajectory"
+    # the plant's action delay (control steps) the planner plans around: the first steps of each
+    # plan are the actions already sent (MPPIController); 0 = the paper's planner
+    assumed_delay_steps: int = 0
 
 
 @dataclass
@@ -202,6 +205,10 @@ def validate_run_config(cfg: Any) -> None:
     _check(m.temperature > 0, f"mppi.temperature lambda={m.temperature} must be > 0")
     _check(m.weighting in WEIGHTINGS, f"mppi.weighting={m.weighting!r}; valid: {list(WEIGHTINGS)}")
     _check(m.nominal_mode in NOMINAL_MODES, f"mppi.nominal_mode={m.nominal_mode!r}; valid: {list(NOMINAL_MODES)}")
+    _check(0 <= m.assumed_delay_steps < m.horizon,
+           f"mppi.assumed_delay_steps={m.assumed_delay_steps} must be >= 0 and below mppi.horizon H={m.horizon}")
+    _check(m.assumed_delay_steps == 0 or m.nominal_mode == "trajectory",
+           f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs mppi.nominal_mode='trajectory', got {m.nominal_mode!r}")
 
     s = cfg.sampler
     _check_sampler("sampler", s, m.horizon)

@@ -6,7 +6,7 @@ Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import torch
@@ -64,6 +64,9 @@ class MPPIConfig:
     temperature: float = 0.1
     weighting: str = "minmax"
     nominal_mode: str = "trajectory"
+    # the plant's actuation delay in control steps as the planner knows it (0: the paper's planner,
+    # which assumes none); see MPPIController
+    assumed_delay_steps: int = 0
 
     def validate(self) -> None:
         if int(self.num_samples) != self.num_samples or self.num_samples < 1:
@@ -74,6 +77,13 @@ class MPPIConfig:
             raise ValueError(f"unknown weighting {self.weighting!r}; choose one of {WEIGHTINGS}")
         if self.nominal_mode not in NOMINAL_MODES:
             raise ValueError(f"unknown nominal_mode {self.nominal_mode!r}; choose one of {NOMINAL_MODES}")
+        if int(self.assumed_delay_steps) != self.assumed_delay_steps or self.assumed_delay_steps < 0:
+            raise ValueError(f"assumed_delay_steps must be an integer >= 0, got {self.assumed_delay_steps}")
+        if self.assumed_delay_steps and self.nominal_mode != "trajectory":
+            raise ValueError(
+                f"assumed_delay_steps={self.assumed_delay_steps} needs nominal_mode 'trajectory' (the committed actions "
+                f"are steps of the nominal trajectory), got {self.nominal_mode!r}"
+            )
 
 
 class MPPIController:
@@ -88,12 +98,25 @@ class MPPIController:
     (clipped) trajectory. Re-reading the knot steps instead would make this mode the trajectory
     mode again (the bases are linear), and for Bezier it would replace the control points by
     points of the curve, which shrinks the nominal each iteration.
+
+    assumed_delay_steps d > 0 (trajectory mode): the plant applies each action d control steps after
+    it is chosen, so the actions for the next d steps were sent already. Those are the nominal's
+    first d steps (each iteration returns step d and then shifts by one), so every sample keeps them
+    unperturbed, the rollouts see what the plant will do before the new action lands, and the
+    action returned is step d of the update. Nothing else is kept: the checkpointed nominal carries
+    the pending actions. At the start the planner assumes the initial trajectory is pending, where a
+    delayed plant (mppi_torch.sim.disturbances) repeats the first action it gets.
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
         config.validate()
         self.sampler = sampler
         self.config = config
+        if config.assumed_delay_steps >= sampler.horizon:
+            raise ValueError(
+                f"assumed_delay_steps={config.assumed_delay_steps} must be below the horizon H={sampler.horizon}: "
+                "the plan needs a step after the actions already sent"
+            )
         self.nominal: torch.Tensor | None = None  # (B, H, m) or (B, K, m)
 
     def reset(self, initial: torch.Tensor, batch_size: int) -> None:
@@ -114,14 +137,20 @@ class MPPIController:
         """Draw N samples per controller around the nominal: controls (B, N, H, m)."""
         self._require_reset()
         knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
-        return self.sampler.sample(knots, self.config.num_samples, generator, sigma)
+        batch = self.sampler.sample(knots, self.config.num_samples, generator, sigma)
+        d = self.config.assumed_delay_steps
+        if d == 0:
+            return batch
+        pending = self.nominal[:, None, :d].expand(-1, batch.controls.shape[1], -1, -1)
+        return replace(batch, controls=torch.cat([pending, batch.controls[:, :, d:]], dim=2))
 
     def update(self, batch: SampleBatch, costs: torch.Tensor, active: torch.Tensor | None = None) -> torch.Tensor:
         """Weight the samples by their costs (B, N), update and shift the nominal.
 
         active: optional (B,) bool; inactive controllers (finished episodes), and rows with no
         finite cost, skip the weighted update; their nominal is still shifted by one step.
-        Returns the updated trajectory's first action (B, m), to be applied to the plant.
+        Returns the updated trajectory's first action (B, m), to be applied to the plant (with
+        assumed_delay_steps d, its step d: the first action not sent yet).
         """
         self._require_reset()
         weights = mppi_weights(costs, self.config.temperature, self.config.weighting)
@@ -136,7 +165,7 @@ class MPPIController:
             trajectory = self.nominal + weighted_mean(weights, batch.controls - self.nominal.unsqueeze(1))
             trajectory = self.sampler.clip(torch.where(keep[:, None, None], self.nominal, trajectory))
             self.nominal = shift_trajectory(trajectory)
-        return trajectory[:, 0]
+        return trajectory[:, self.config.assumed_delay_steps]
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         """What the controller carries between iterations: the nominal (B, H, m) or (B, K, m)."""

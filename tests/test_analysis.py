@@ -119,6 +119,16 @@ def test_results_older_than_the_disturbances_are_read_as_undisturbed(tmp_path: P
     assert (old.push_impulse, old.friction_scale, old.payload_mass, old.action_delay_steps) == (0.0, 1.0, 0.0, 0)
 
 
+def test_a_delay_aware_planner_gets_rows_of_its_own_beside_results_older_than_the_setting(tmp_path: Path):
+    write_results(tmp_path / "old", [row(seed=0, action_delay_steps=4)])
+    write_results(tmp_path / "new", [row(seed=0, action_delay_steps=4, assumed_delay_steps=4, steps_to_goal=900)])
+    df = load_runs([tmp_path / "old", tmp_path / "new"])
+    assert sorted(df["assumed_delay_steps"]) == [0, 4]
+    s = summarize(df, n_boot=50).set_index("method")
+    assert list(s.index) == ["CubicSpline-k4 (assumed_delay_steps=0)", "CubicSpline-k4 (assumed_delay_steps=4)"]
+    assert s.loc["CubicSpline-k4 (assumed_delay_steps=4)", "steps_success_mean"] == 900.0
+
+
 def test_load_runs_missing_dir_names_path(tmp_path: Path):
     missing = tmp_path / "nope"
     with pytest.raises(FileNotFoundError, match="nope"):

@@ -45,6 +45,8 @@ def test_defaults_are_the_papers_settings():
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
         ("task.planner_model.solver=pgs", r"solver='pgs'; valid: \['newton', 'cg'\]"),
         ("sampler.noise_correlation=-2", r"sampler.noise_correlation=-2.0 must be a finite length >= 0"),
+        ("mppi.assumed_delay_steps=-1", r"mppi.assumed_delay_steps=-1 must be >= 0 and below mppi.horizon H=40"),
+        ("mppi.assumed_delay_steps=40", r"mppi.assumed_delay_steps=40 must be >= 0 and below mppi.horizon H=40"),
         # a batch's samplers get the same checks as the run's sampler, named by their index
         ("batch_samplers=[{name: cubic, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
         ("batch_samplers=[{name: bezier, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),
@@ -53,6 +55,11 @@ def test_defaults_are_the_papers_settings():
 def test_bad_values_name_the_value_and_the_valid_range(override, match):
     with pytest.raises(ConfigError, match=match):
         compose_config([override])
+
+
+def test_a_delay_aware_planner_needs_the_trajectory_nominal():
+    with pytest.raises(ConfigError, match=r"mppi.assumed_delay_steps=4 needs mppi.nominal_mode='trajectory', got 'knots'"):
+        compose_config(["mppi.assumed_delay_steps=4", "mppi.nominal_mode=knots"])
 
 
 @pytest.mark.parametrize("device", ["tpu", "cuda:x"])

@@ -48,8 +48,8 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
 import numpy as np
 
-from ..config import DisturbanceSettings, SamplerConfig
-from ..labels import with_qualifiers
+from ..config import DisturbanceSettings, MPPISettings, SamplerConfig
+from ..labels import qualifier, with_qualifiers
 
 if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
     import pandas as pd
@@ -70,9 +70,11 @@ FLOAT_COLUMNS: tuple[str, ...] = (
 )
 STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
 # Settings that results written before the setting existed leave out: those runs ran at the schema's
-# default (independent knot noise, no disturbance), so pooling old and new sweeps puts them on the same axis.
+# default (independent knot noise, no disturbance, a planner that assumes none), so pooling old and new
+# sweeps puts them on the same axis.
 DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
     "noise_correlation": SamplerConfig.noise_correlation,
+    "assumed_delay_steps": MPPISettings.assumed_delay_steps,
     **{name: getattr(DisturbanceSettings, name) for name in ("push_impulse", "friction_scale", "payload_mass", "action_delay_steps")},
 }
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
@@ -231,7 +233,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 EPISODE_IDENTITY = (
     "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "noise_correlation",
     "max_steps", "plant_cone", "plant_timestep", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
-    "payload_mass", "action_delay_steps", "contact_solref",
+    "payload_mass", "action_delay_steps", "contact_solref", "assumed_delay_steps",
 )
 
 
@@ -359,7 +361,7 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
 
 # MPPI settings that the method label does not carry: rows of one (task, method) that differ in one
 # of them are different controllers, never repeats to be pooled into one cell.
-CONTROLLER_SETTINGS: tuple[str, ...] = ("nominal_mode", "weighting", "lambda", "H")
+CONTROLLER_SETTINGS: tuple[str, ...] = ("nominal_mode", "weighting", "lambda", "H", "assumed_delay_steps")
 
 
 def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
@@ -378,10 +380,16 @@ def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
         if not varying:
             continue
         out.loc[group.index, "method"] = [
-            with_qualifiers(method, [f"{c}={v}" for c, v in zip(varying, values)])
-            for method, values in zip(group["method"], group[varying].astype(str).itertuples(index=False))
+            with_qualifiers(method, [_setting_qualifier(c, v) for c, v in zip(varying, values)])
+            for method, values in zip(group["method"], group[varying].itertuples(index=False))
         ]
     return out
+
+
+def _setting_qualifier(key: str, value: Any) -> str:
+    """``key=value``; numbers without trailing zeros (a column filled for old results is float)."""
+    is_number = isinstance(value, (int, float, np.number)) and not isinstance(value, bool)
+    return qualifier(key, float(value)) if is_number and not math.isnan(value) else f"{key}={value}"
 
 
 def summarize(

@@ -1,0 +1,81 @@
+"""A planner that knows the plant's action delay (mppi.assumed_delay_steps), on a linear toy system."""
+
+from collections import deque
+
+import pytest
+import torch
+
+from mppi_torch.mppi import MPPIConfig, MPPIController
+from mppi_torch.samplers import make_sampler
+
+
+def controller(name="cubic", delay=0, horizon=20, sigma=1.0, num_knots=4, nominal_mode="trajectory"):
+    sampler = make_sampler(name, horizon, [sigma], [-5.0], [5.0], num_knots=num_knots if name != "normal" else None)
+    return MPPIController(sampler, MPPIConfig(num_samples=64, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay))
+
+
+def integrator_costs(x0, controls, gain=0.3):
+    """x_{t+1} = x_t + gain u_t from x0 (B,), cost sum_t x_t^2 over the horizon: controls (B, N, H, 1) -> (B, N)."""
+    x = x0[:, None].expand(controls.shape[:2]).clone()
+    cost = torch.zeros_like(x)
+    for t in range(controls.shape[2]):
+        x = x + gain * controls[:, :, t, 0]
+        cost = cost + x**2
+    return cost
+
+
+def test_every_sample_keeps_the_pending_actions_and_the_returned_action_is_the_first_one_not_sent():
+    d = 3
+    ctrl = controller(delay=d)
+    start = torch.linspace(-1.0, 1.0, 20, dtype=torch.float64).reshape(1, 20, 1).expand(2, 20, 1)
+    ctrl.reset(start, batch_size=2)
+    generator = torch.Generator().manual_seed(0)
+    for _ in range(5):
+        pending = ctrl.nominal_trajectory()[:, :d].clone()
+        batch = ctrl.sample(generator)
+        torch.testing.assert_close(batch.controls[:, :, :d], pending[:, None].expand(-1, 64, -1, -1))
+        assert batch.controls[:, :, d:].std(dim=1).min() > 0  # the rest is still sampled
+        action = ctrl.update(batch, torch.rand(2, 64, generator=generator, dtype=torch.float64))
+        # one step later the queue has moved on by one: the old pending tail, then the action just sent
+        torch.testing.assert_close(ctrl.nominal_trajectory()[:, : d - 1], pending[:, 1:])
+        torch.testing.assert_close(ctrl.nominal_trajectory()[:, d - 1], action)
+
+
+def closed_loop_cost(delay_planned: int, plant_delay: int, steps: int = 40, seed: int = 0) -> float:
+    """Drive the integrator from x = 1 to 0 through a plant that applies each action `plant_delay` steps late."""
+    ctrl = controller(delay=delay_planned)
+    ctrl.reset(torch.zeros(1, dtype=torch.float64), batch_size=1)
+    generator = torch.Generator().manual_seed(seed)
+    queue = deque([torch.zeros(1, 1, dtype=torch.float64)] * plant_delay)  # what the plant still has to apply
+    x, total = torch.ones(1, dtype=torch.float64), 0.0
+    for _ in range(steps):
+        batch = ctrl.sample(generator)
+        queue.append(ctrl.update(batch, integrator_costs(x, batch.controls)))
+        x = x + 0.3 * queue.popleft()[:, 0]
+        total += float(x[0] ** 2)
+    return total
+
+
+def test_planning_around_the_delay_regulates_a_delayed_integrator_better_than_ignoring_it():
+    plant_delay, seeds = 6, range(5)
+    ignoring = [closed_loop_cost(0, plant_delay, seed=s) for s in seeds]
+    planning = [closed_loop_cost(plant_delay, plant_delay, seed=s) for s in seeds]
+    undelayed = [closed_loop_cost(0, 0, seed=s) for s in seeds]
+    # the planner that ignores the delay keeps pushing until the first action lands, and overshoots
+    assert max(planning) < min(ignoring), (planning, ignoring)
+    assert sum(planning) < 0.5 * sum(ignoring), (planning, ignoring)
+    # the d steps in which nothing it chooses can act still cost it against an undelayed plant
+    assert sum(planning) > sum(undelayed)
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"delay": 20}, r"assumed_delay_steps=20 must be below the horizon H=20"),
+        ({"delay": -1}, r"assumed_delay_steps must be an integer >= 0, got -1"),
+        ({"delay": 2, "nominal_mode": "knots"}, r"assumed_delay_steps=2 needs nominal_mode 'trajectory'.*got 'knots'"),
+    ],
+)
+def test_bad_delays_are_rejected_with_the_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        controller(**kwargs)
