@@ -134,7 +134,11 @@ class MPPIController:
         return self.nominal
 
     def sample(self, generator: torch.Generator | Sequence[torch.Generator] | None = None, sigma: torch.Tensor | None = None) -> SampleBatch:
-        """Draw N samples per controller around the nominal: controls (B, N, H, m)."""
+        """Draw N samples per controller around the nominal: controls (B, N, H, m).
+
+        With assumed_delay_steps d the first d steps of every sample are the actions already sent;
+        ``knots`` and ``noise`` stay the sampler's (the trajectory-mode update reads only ``controls``).
+        """
         self._require_reset()
         knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
         batch = self.sampler.sample(knots, self.config.num_samples, generator, sigma)
