@@ -116,3 +116,14 @@ def test_disturbed_episode_runs():
                           "disturbance.action_delay_steps=2", "backend.nthread=1"])
     (result,) = run_episodes(cfg, [0])
     assert result.metrics.steps_run == 25
+
+
+def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so():
+    from mppi_torch.app import result_row
+
+    cfg = compose_config(["max_steps=12", "mppi.num_samples=4", "mppi.horizon=10", "sampler.num_knots=3",
+                          "disturbance.action_delay_steps=2", "mppi.assumed_delay_steps=2", "backend.nthread=1"])
+    (result,) = run_episodes(cfg, [0])
+    assert result.metrics.steps_run == 12 and np.isfinite(result.trace["ctrl"]).all()
+    row = result_row(cfg, cfg.sampler, 0, 1)
+    assert (row["assumed_delay_steps"], row["action_delay_steps"]) == (2, 2)
