@@ -9,13 +9,19 @@ is written down once.
 
 from __future__ import annotations
 
+import math
+import numbers
 import re
 from typing import Sequence
 
 
-def qualifier(key: str, value: float) -> str:
-    """The qualifier that records a numeric setting, e.g. ``noise_correlation=6.5``."""
-    return f"{key}={value:g}"
+def qualifier(key: str, value: object) -> str:
+    """The qualifier that records a setting, e.g. ``noise_correlation=6.5`` or ``nominal_mode=knots``.
+
+    Numbers print without trailing zeros, so a count read back as a float (4.0) reads as written (4).
+    """
+    is_number = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    return f"{key}={float(value):g}" if is_number and not math.isnan(value) else f"{key}={value}"
 
 
 def method_label(name: str, qualifiers: Sequence[str] = ()) -> str:

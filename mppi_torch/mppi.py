@@ -6,7 +6,7 @@ Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Sequence
 
 import torch
@@ -143,10 +143,9 @@ class MPPIController:
         knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
         batch = self.sampler.sample(knots, self.config.num_samples, generator, sigma)
         d = self.config.assumed_delay_steps
-        if d == 0:
-            return batch
-        pending = self.nominal[:, None, :d].expand(-1, batch.controls.shape[1], -1, -1)
-        return replace(batch, controls=torch.cat([pending, batch.controls[:, :, d:]], dim=2))
+        if d:  # in place: the sampler's controls are a fresh tensor, and this runs every iteration
+            batch.controls[:, :, :d] = self.nominal[:, None, :d]
+        return batch
 
     def update(self, batch: SampleBatch, costs: torch.Tensor, active: torch.Tensor | None = None) -> torch.Tensor:
         """Weight the samples by their costs (B, N), update and shift the nominal.

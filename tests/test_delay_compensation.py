@@ -9,8 +9,9 @@ from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.samplers import make_sampler
 
 
-def controller(name="cubic", delay=0, horizon=20, sigma=1.0, num_knots=4, nominal_mode="trajectory"):
-    sampler = make_sampler(name, horizon, [sigma], [-5.0], [5.0], num_knots=num_knots if name != "normal" else None)
+def controller(delay=0, horizon=20, nominal_mode="trajectory"):
+    """CubicSpline-k4 MPPI for one action dimension, sigma 1, actions in [-5, 5]."""
+    sampler = make_sampler("cubic", horizon, [1.0], [-5.0], [5.0], num_knots=4)
     return MPPIController(sampler, MPPIConfig(num_samples=64, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay))
 
 

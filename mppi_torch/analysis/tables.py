@@ -380,16 +380,10 @@ def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
         if not varying:
             continue
         out.loc[group.index, "method"] = [
-            with_qualifiers(method, [_setting_qualifier(c, v) for c, v in zip(varying, values)])
+            with_qualifiers(method, [qualifier(c, v) for c, v in zip(varying, values)])
             for method, values in zip(group["method"], group[varying].itertuples(index=False))
         ]
     return out
-
-
-def _setting_qualifier(key: str, value: Any) -> str:
-    """``key=value``; numbers without trailing zeros (a column filled for old results is float)."""
-    is_number = isinstance(value, (int, float, np.number)) and not isinstance(value, bool)
-    return qualifier(key, float(value)) if is_number and not math.isnan(value) else f"{key}={value}"
 
 
 def summarize(
