@@ -14,7 +14,7 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
+from .config import (ConfigError, MPPISettings, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
                      validate_run_config)
 from .labels import method_label, qualifier
 from .versions import installed_versions
@@ -56,7 +56,7 @@ def sampler_label(sampler: SamplerConfig) -> str:
 RECORDED_ELSEWHERE = frozenset({
     "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "seed", "num_episodes",
     "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
-    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "max_steps", "task.plant_model.cone",
+    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "mppi.delay_sampling", "max_steps", "task.plant_model.cone",
     "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
     "disturbance.push_duration_steps", "disturbance.friction_scale", "disturbance.payload_mass",
     "disturbance.action_delay_steps", "disturbance.contact_solref", "output_dir",
@@ -109,6 +109,8 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "weighting": cfg.mppi.weighting,
         "nominal_mode": cfg.mppi.nominal_mode,
         "assumed_delay_steps": cfg.mppi.assumed_delay_steps,
+        # without a delay it changes nothing: such a row is the default's controller
+        "delay_sampling": cfg.mppi.delay_sampling if cfg.mppi.assumed_delay_steps else MPPISettings.delay_sampling,
         "noise_mode": sampler.noise_mode,
         "noise_correlation": sampler.noise_correlation,
         "max_steps": cfg.max_steps,

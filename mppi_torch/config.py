@@ -129,6 +129,9 @@ class MPPISettings:
     # the plant's action delay (control steps) the planner plans around: the first steps of each
     # plan are the actions already sent (MPPIController); 0 = the paper's planner
     assumed_delay_steps: int = 0
+    # with a delay assumed, where the sampler's knots lie (mppi_torch.mppi.DELAY_SAMPLINGS):
+    # 'horizon' over all H steps, 'after_sent' from the last action sent on, continuing from it
+    delay_sampling: str = "horizon"
 
 
 @dataclass
@@ -196,7 +199,7 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
-    from .mppi import NOMINAL_MODES, WEIGHTINGS
+    from .mppi import DELAY_SAMPLINGS, NOMINAL_MODES, WEIGHTINGS
 
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi
@@ -209,6 +212,7 @@ def validate_run_config(cfg: Any) -> None:
            f"mppi.assumed_delay_steps={m.assumed_delay_steps} must be >= 0 and below mppi.horizon H={m.horizon}")
     _check(m.assumed_delay_steps == 0 or m.nominal_mode == "trajectory",
            f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs mppi.nominal_mode='trajectory', got {m.nominal_mode!r}")
+    _check(m.delay_sampling in DELAY_SAMPLINGS, f"mppi.delay_sampling={m.delay_sampling!r}; valid: {list(DELAY_SAMPLINGS)}")
 
     s = cfg.sampler
     _check_sampler("sampler", s, m.horizon)

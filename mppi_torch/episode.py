@@ -73,7 +73,7 @@ class _ControllerGroup:
 
 def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: dict) -> list[_ControllerGroup]:
     mppi = MPPIConfig(cfg.mppi.num_samples, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode,
-                      cfg.mppi.assumed_delay_steps)
+                      cfg.mppi.assumed_delay_steps, cfg.mppi.delay_sampling)
     by_sampler: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
         sc = ep.sampler or cfg.sampler
@@ -86,7 +86,7 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
         initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), sampler.action_dim), **like)
         controller.reset(initial, len(rows))
         generators = [torch.Generator(device=like["device"]).manual_seed(int(episodes[b].seed)) for b in rows]
-        scale = sampler.noise_scale_for((episodes[rows[0]].sampler or cfg.sampler).noise_mode)
+        scale = controller.noise_sampler.noise_scale_for((episodes[rows[0]].sampler or cfg.sampler).noise_mode)
         groups.append(_ControllerGroup(controller, torch.tensor(rows, device=like["device"]), generators, scale))
     return groups
 

@@ -16,6 +16,10 @@ from .samplers import SampleBatch, Sampler
 
 WEIGHTINGS = ("softmax", "minmax")
 NOMINAL_MODES = ("trajectory", "knots")
+# where a delay-aware planner's knots lie: over the whole horizon, the steps already sent then
+# overwritten (session 25's planner); or over the steps from the last action sent on, that
+# knot held, so every sample continues from what the plant will apply
+DELAY_SAMPLINGS = ("horizon", "after_sent")
 
 
 def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "softmax") -> torch.Tensor:
@@ -67,6 +71,7 @@ class MPPIConfig:
     # the plant's actuation delay in control steps as the planner knows it (0: the paper's planner,
     # which assumes none); see MPPIController
     assumed_delay_steps: int = 0
+    delay_sampling: str = "horizon"  # one of DELAY_SAMPLINGS; read only when assumed_delay_steps > 0
 
     def validate(self) -> None:
         if int(self.num_samples) != self.num_samples or self.num_samples < 1:
@@ -84,6 +89,8 @@ class MPPIConfig:
                 f"assumed_delay_steps={self.assumed_delay_steps} needs nominal_mode 'trajectory' (the committed actions "
                 f"are steps of the nominal trajectory), got {self.nominal_mode!r}"
             )
+        if self.delay_sampling not in DELAY_SAMPLINGS:
+            raise ValueError(f"unknown delay_sampling {self.delay_sampling!r}; choose one of {DELAY_SAMPLINGS}")
 
 
 class MPPIController:
@@ -106,6 +113,12 @@ class MPPIController:
     action returned is step d of the update. Nothing else is kept: the checkpointed nominal carries
     the pending actions. At the start the planner assumes the initial trajectory is pending, where a
     delayed plant (mppi_torch.sim.disturbances) repeats the first action it gets.
+    delay_sampling says where the sampler's knots lie then: 'horizon' spreads them over all H steps
+    and overwrites the first d, so a sample's free part need not start where the sent actions end
+    (a jump at step d, for splines a knot's worth of noise); 'after_sent' spreads them over steps
+    d-1..H-1 (``window_sampler``, the same strategy over H-d+1 steps) with the knot at step d-1,
+    the last action sent, held, so every sample continues from it. For Normal the two differ
+    only in which noise draws are spent where.
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
@@ -117,6 +130,16 @@ class MPPIController:
                 f"assumed_delay_steps={config.assumed_delay_steps} must be below the horizon H={sampler.horizon}: "
                 "the plan needs a step after the actions already sent"
             )
+        self.window_sampler: Sampler | None = None  # delay_sampling 'after_sent': horizon H - d + 1
+        if config.assumed_delay_steps and config.delay_sampling == "after_sent":
+            window = sampler.horizon - config.assumed_delay_steps + 1
+            try:
+                self.window_sampler = sampler.with_horizon(window, hold_first_knot=True)
+            except ValueError as error:
+                raise ValueError(
+                    f"delay_sampling='after_sent' with assumed_delay_steps={config.assumed_delay_steps} leaves the "
+                    f"{window} steps from the last action sent on for {sampler.label}'s knots: {error}"
+                ) from None
         self.nominal: torch.Tensor | None = None  # (B, H, m) or (B, K, m)
 
     def reset(self, initial: torch.Tensor, batch_size: int) -> None:
@@ -137,15 +160,27 @@ class MPPIController:
         """Draw N samples per controller around the nominal: controls (B, N, H, m).
 
         With assumed_delay_steps d the first d steps of every sample are the actions already sent;
-        ``knots`` and ``noise`` stay the sampler's (the trajectory-mode update reads only ``controls``).
+        ``knots`` and ``noise`` stay the sampler's -- with delay_sampling 'after_sent' the window
+        sampler's (B, N, K, m) -- as the trajectory-mode update reads only ``controls``.
         """
         self._require_reset()
+        d = self.config.assumed_delay_steps
+        if self.window_sampler is not None:
+            window = self.window_sampler
+            batch = window.sample(window.knots_of(self.nominal[:, d - 1:]), self.config.num_samples, generator, sigma)
+            B, N = batch.controls.shape[:2]
+            sent = self.nominal[:, None, : d - 1].expand(B, N, d - 1, self.sampler.action_dim)
+            return SampleBatch(torch.cat([sent, batch.controls], dim=2), batch.knots, batch.noise)
         knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
         batch = self.sampler.sample(knots, self.config.num_samples, generator, sigma)
-        d = self.config.assumed_delay_steps
         if d:  # in place: the sampler's controls are a fresh tensor, and this runs every iteration
             batch.controls[:, :, :d] = self.nominal[:, None, :d]
         return batch
+
+    @property
+    def noise_sampler(self) -> Sampler:
+        """The sampler whose noise the samples carry (its noise_scale_for is the one that applies)."""
+        return self.window_sampler if self.window_sampler is not None else self.sampler
 
     def update(self, batch: SampleBatch, costs: torch.Tensor, active: torch.Tensor | None = None) -> torch.Tensor:
         """Weight the samples by their costs (B, N), update and shift the nominal.

@@ -224,6 +224,11 @@ class Sampler(nn.Module):
     ``basis_pinv`` (K, H), ``sigma`` (m,), ``u_min`` (m,), ``u_max`` (m,), ``noise_factor`` (K, K):
     the knot noise is ``noise_factor @ eps`` (identity unless ``noise_correlation`` > 0 control
     steps, see `knot_noise_factor`).
+
+    hold_first_knot: the first knot gets no noise (row 0 of ``noise_factor`` is zero), so every
+    sample starts at the nominal's step 0 -- all four bases pass through their first knot. A
+    delay-aware planner samples the steps after the actions already sent this way, from the last
+    one sent on (`MPPIController`, delay_sampling 'after_sent').
     """
 
     name: str = "sampler"
@@ -236,6 +241,7 @@ class Sampler(nn.Module):
         u_min: Sequence[float],
         u_max: Sequence[float],
         noise_correlation: float = 0.0,
+        hold_first_knot: bool = False,
     ) -> None:
         super().__init__()
         sigma_t = torch.as_tensor(np.asarray(sigma, dtype=np.float64))
@@ -258,7 +264,11 @@ class Sampler(nn.Module):
         self.register_buffer("u_min", u_min_t)
         self.register_buffer("u_max", u_max_t)
         self.noise_correlation = float(noise_correlation)
-        self.register_buffer("noise_factor", torch.as_tensor(knot_noise_factor(knot_index, self.noise_correlation)))
+        self.hold_first_knot = bool(hold_first_knot)
+        factor = knot_noise_factor(knot_index, self.noise_correlation)
+        if self.hold_first_knot:
+            factor[0] = 0.0
+        self.register_buffer("noise_factor", torch.as_tensor(factor))
 
     @property
     def horizon(self) -> int:
@@ -296,7 +306,8 @@ class Sampler(nn.Module):
         if mode == "paper":
             return 1.0
         if mode == "matched":
-            return variance_matching_scale(self.noise_basis)
+            # a held first step has no noise to match: the average runs over the steps that have
+            return variance_matching_scale(self.noise_basis[1:] if self.hold_first_knot else self.noise_basis)
         raise ValueError(f"unknown noise scale mode {mode!r}; choose one of {NOISE_SCALE_MODES}")
 
     def knots_of(self, trajectory: torch.Tensor) -> torch.Tensor:
@@ -356,16 +367,30 @@ class Sampler(nn.Module):
             eps = torch.stack([torch.randn(shape, generator=g, **like) for g in generator])
         else:
             eps = torch.randn((batch,) + shape, generator=generator, **like)
-        if self.noise_correlation > 0:
+        if self.noise_correlation > 0 or self.hold_first_knot:
             eps = torch.einsum("kj,...jm->...km", self.noise_factor.to(eps.dtype), eps)
         noise = eps * scale
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))
         return SampleBatch(controls=controls, knots=knots, noise=noise)
 
+    def with_horizon(self, horizon: int, hold_first_knot: bool = False) -> "Sampler":
+        """The same strategy (K, boundary, noise correlation, sigma, limits) over another horizon,
+        on this sampler's device and dtype; for the strategies of `make_sampler`."""
+        if self.name not in SAMPLER_NAMES:
+            raise NotImplementedError(f"{type(self).__name__} cannot be rebuilt for another horizon; "
+                                      f"with_horizon knows the strategies {SAMPLER_NAMES}")
+        rebuilt = make_sampler(
+            self.name, horizon, self.sigma.tolist(), self.u_min.tolist(), self.u_max.tolist(),
+            num_knots=None if self.name == "normal" else self.num_knots, boundary=getattr(self, "boundary", "not-a-knot"),
+            noise_correlation=self.noise_correlation, hold_first_knot=hold_first_knot,
+        )
+        return rebuilt.to(device=self.sigma.device, dtype=self.sigma.dtype)
+
     def extra_repr(self) -> str:
         correlation = f", noise_correlation={self.noise_correlation:g}" if self.noise_correlation > 0 else ""
-        return f"H={self.horizon}, K={self.num_knots}, m={self.action_dim}{correlation}"
+        held = ", hold_first_knot=True" if self.hold_first_knot else ""
+        return f"H={self.horizon}, K={self.num_knots}, m={self.action_dim}{correlation}{held}"
 
 
 class NormalSampler(Sampler):
@@ -380,9 +405,10 @@ class NormalSampler(Sampler):
         u_min: Sequence[float],
         u_max: Sequence[float],
         noise_correlation: float = 0.0,
+        hold_first_knot: bool = False,
     ) -> None:
         _check_horizon(horizon)
-        super().__init__(np.eye(horizon), np.arange(horizon), sigma, u_min, u_max, noise_correlation)
+        super().__init__(np.eye(horizon), np.arange(horizon), sigma, u_min, u_max, noise_correlation, hold_first_knot)
 
     @property
     def label(self) -> str:
@@ -412,11 +438,12 @@ class CubicSplineSampler(Sampler):
         u_max: Sequence[float],
         boundary: str = "not-a-knot",
         noise_correlation: float = 0.0,
+        hold_first_knot: bool = False,
     ) -> None:
         _check_knots(horizon, num_knots, "num_knots")
         index = knot_indices(horizon, num_knots)
         basis = cubic_spline_basis(index, np.arange(horizon), boundary)
-        super().__init__(basis, index, sigma, u_min, u_max, noise_correlation)
+        super().__init__(basis, index, sigma, u_min, u_max, noise_correlation, hold_first_knot)
         self.boundary = boundary
 
     @property
@@ -441,10 +468,11 @@ class BezierSampler(Sampler):
         u_min: Sequence[float],
         u_max: Sequence[float],
         noise_correlation: float = 0.0,
+        hold_first_knot: bool = False,
     ) -> None:
         _check_knots(horizon, num_control_points, "num_control_points")
         index = knot_indices(horizon, num_control_points)
-        super().__init__(bezier_basis(num_control_points, horizon), index, sigma, u_min, u_max, noise_correlation)
+        super().__init__(bezier_basis(num_control_points, horizon), index, sigma, u_min, u_max, noise_correlation, hold_first_knot)
 
     @property
     def label(self) -> str:
@@ -464,10 +492,11 @@ class LinearInterpSampler(Sampler):
         u_min: Sequence[float],
         u_max: Sequence[float],
         noise_correlation: float = 0.0,
+        hold_first_knot: bool = False,
     ) -> None:
         _check_knots(horizon, num_waypoints, "num_waypoints")
         index = knot_indices(horizon, num_waypoints)
-        super().__init__(linear_interp_basis(index, np.arange(horizon)), index, sigma, u_min, u_max, noise_correlation)
+        super().__init__(linear_interp_basis(index, np.arange(horizon)), index, sigma, u_min, u_max, noise_correlation, hold_first_knot)
 
     @property
     def label(self) -> str:
@@ -483,18 +512,19 @@ def make_sampler(
     num_knots: int | None = None,
     boundary: str = "not-a-knot",
     noise_correlation: float = 0.0,
+    hold_first_knot: bool = False,
 ) -> Sampler:
     """Build a sampler by its config name ('normal', 'cubic', 'bezier', 'linear')."""
     if name == "normal":
-        return NormalSampler(horizon, sigma, u_min, u_max, noise_correlation)
+        return NormalSampler(horizon, sigma, u_min, u_max, noise_correlation, hold_first_knot)
     if num_knots is None and name in SAMPLER_NAMES:
         raise ValueError(f"sampler {name!r} needs num_knots")
     if name == "cubic":
-        return CubicSplineSampler(horizon, num_knots, sigma, u_min, u_max, boundary, noise_correlation)
+        return CubicSplineSampler(horizon, num_knots, sigma, u_min, u_max, boundary, noise_correlation, hold_first_knot)
     if name == "bezier":
-        return BezierSampler(horizon, num_knots, sigma, u_min, u_max, noise_correlation)
+        return BezierSampler(horizon, num_knots, sigma, u_min, u_max, noise_correlation, hold_first_knot)
     if name == "linear":
-        return LinearInterpSampler(horizon, num_knots, sigma, u_min, u_max, noise_correlation)
+        return LinearInterpSampler(horizon, num_knots, sigma, u_min, u_max, noise_correlation, hold_first_knot)
     raise ValueError(f"unknown sampler {name!r}; choose one of {SAMPLER_NAMES}")
 
 

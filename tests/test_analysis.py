@@ -129,6 +129,17 @@ def test_a_delay_aware_planner_gets_rows_of_its_own_beside_results_older_than_th
     assert s.loc["CubicSpline-k4 (assumed_delay_steps=4)", "steps_success_mean"] == 900.0
 
 
+def test_the_two_delay_samplings_are_two_controllers_and_older_rows_sampled_over_the_horizon(tmp_path: Path):
+    write_results(tmp_path / "old", [row(seed=0, action_delay_steps=4, assumed_delay_steps=4, steps_to_goal=900)])
+    write_results(tmp_path / "new", [row(seed=0, action_delay_steps=4, assumed_delay_steps=4, delay_sampling="after_sent",
+                                         steps_to_goal=700)])
+    df = load_runs([tmp_path / "old", tmp_path / "new"])
+    assert sorted(df["delay_sampling"]) == ["after_sent", "horizon"]
+    s = summarize(df, n_boot=50).set_index("method")
+    assert s.loc["CubicSpline-k4 (delay_sampling=after_sent)", "steps_success_mean"] == 700.0
+    assert s.loc["CubicSpline-k4 (delay_sampling=horizon)", "steps_success_mean"] == 900.0
+
+
 def test_load_runs_missing_dir_names_path(tmp_path: Path):
     missing = tmp_path / "nope"
     with pytest.raises(FileNotFoundError, match="nope"):

@@ -47,6 +47,7 @@ def test_defaults_are_the_papers_settings():
         ("sampler.noise_correlation=-2", r"sampler.noise_correlation=-2.0 must be a finite length >= 0"),
         ("mppi.assumed_delay_steps=-1", r"mppi.assumed_delay_steps=-1 must be >= 0 and below mppi.horizon H=40"),
         ("mppi.assumed_delay_steps=40", r"mppi.assumed_delay_steps=40 must be >= 0 and below mppi.horizon H=40"),
+        ("mppi.delay_sampling=later", r"mppi.delay_sampling='later'; valid: \['horizon', 'after_sent'\]"),
         # a batch's samplers get the same checks as the run's sampler, named by their index
         ("batch_samplers=[{name: cubic, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
         ("batch_samplers=[{name: bezier, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),

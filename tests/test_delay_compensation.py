@@ -5,14 +5,16 @@ from collections import deque
 import pytest
 import torch
 
-from mppi_torch.mppi import MPPIConfig, MPPIController
+from mppi_torch.mppi import DELAY_SAMPLINGS, MPPIConfig, MPPIController
 from mppi_torch.samplers import make_sampler
 
 
-def controller(delay=0, horizon=20, nominal_mode="trajectory"):
-    """CubicSpline-k4 MPPI for one action dimension, sigma 1, actions in [-5, 5]."""
-    sampler = make_sampler("cubic", horizon, [1.0], [-5.0], [5.0], num_knots=4)
-    return MPPIController(sampler, MPPIConfig(num_samples=64, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay))
+def controller(delay=0, horizon=20, nominal_mode="trajectory", delay_sampling="horizon", name="cubic", num_knots=4):
+    """CubicSpline-k4 (or `name`) MPPI for one action dimension, sigma 1, actions in [-5, 5]."""
+    sampler = make_sampler(name, horizon, [1.0], [-5.0], [5.0], num_knots=num_knots)
+    config = MPPIConfig(num_samples=64, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay,
+                        delay_sampling=delay_sampling)
+    return MPPIController(sampler, config)
 
 
 def integrator_costs(x0, controls, gain=0.3):
@@ -25,9 +27,10 @@ def integrator_costs(x0, controls, gain=0.3):
     return cost
 
 
-def test_every_sample_keeps_the_pending_actions_and_the_returned_action_is_the_first_one_not_sent():
+@pytest.mark.parametrize("delay_sampling", DELAY_SAMPLINGS)
+def test_every_sample_keeps_the_pending_actions_and_the_returned_action_is_the_first_one_not_sent(delay_sampling):
     d = 3
-    ctrl = controller(delay=d)
+    ctrl = controller(delay=d, delay_sampling=delay_sampling)
     start = torch.linspace(-1.0, 1.0, 20, dtype=torch.float64).reshape(1, 20, 1).expand(2, 20, 1)
     ctrl.reset(start, batch_size=2)
     generator = torch.Generator().manual_seed(0)
@@ -42,9 +45,9 @@ def test_every_sample_keeps_the_pending_actions_and_the_returned_action_is_the_f
         torch.testing.assert_close(ctrl.nominal_trajectory()[:, d - 1], action)
 
 
-def closed_loop_cost(delay_planned: int, plant_delay: int, steps: int = 40, seed: int = 0) -> float:
+def closed_loop_cost(delay_planned: int, plant_delay: int, steps: int = 40, seed: int = 0, delay_sampling="horizon") -> float:
     """Drive the integrator from x = 1 to 0 through a plant that applies each action `plant_delay` steps late."""
-    ctrl = controller(delay=delay_planned)
+    ctrl = controller(delay=delay_planned, delay_sampling=delay_sampling)
     ctrl.reset(torch.zeros(1, dtype=torch.float64), batch_size=1)
     generator = torch.Generator().manual_seed(seed)
     queue = deque([torch.zeros(1, 1, dtype=torch.float64)] * plant_delay)  # what the plant still has to apply
@@ -57,10 +60,11 @@ def closed_loop_cost(delay_planned: int, plant_delay: int, steps: int = 40, seed
     return total
 
 
-def test_planning_around_the_delay_regulates_a_delayed_integrator_better_than_ignoring_it():
+@pytest.mark.parametrize("delay_sampling", DELAY_SAMPLINGS)
+def test_planning_around_the_delay_regulates_a_delayed_integrator_better_than_ignoring_it(delay_sampling):
     plant_delay, seeds = 6, range(5)
     ignoring = [closed_loop_cost(0, plant_delay, seed=s) for s in seeds]
-    planning = [closed_loop_cost(plant_delay, plant_delay, seed=s) for s in seeds]
+    planning = [closed_loop_cost(plant_delay, plant_delay, seed=s, delay_sampling=delay_sampling) for s in seeds]
     undelayed = [closed_loop_cost(0, 0, seed=s) for s in seeds]
     # the planner that ignores the delay keeps pushing until the first action lands, and overshoots
     assert max(planning) < min(ignoring), (planning, ignoring)
@@ -69,10 +73,41 @@ def test_planning_around_the_delay_regulates_a_delayed_integrator_better_than_ig
     assert sum(planning) > sum(undelayed)
 
 
+@pytest.mark.parametrize("name,num_knots", [("cubic", 4), ("bezier", 4), ("linear", 5), ("normal", None)])
+def test_after_sent_samples_continue_from_the_last_action_sent_where_horizon_samples_jump(name, num_knots):
+    d, horizon, samples = 5, 20, 4096
+    start = torch.zeros(1, horizon, 1, dtype=torch.float64)
+    jumps = {}
+    for delay_sampling in DELAY_SAMPLINGS:
+        ctrl = controller(delay=d, horizon=horizon, delay_sampling=delay_sampling, name=name, num_knots=num_knots)
+        ctrl.config.num_samples = samples
+        ctrl.reset(start, batch_size=1)
+        controls = ctrl.sample(torch.Generator().manual_seed(1)).controls
+        jumps[delay_sampling] = float((controls[..., d, 0] - controls[..., d - 1, 0]).abs().mean())
+        free = controls[..., d:, 0].std(dim=1)
+        assert free.min() > 0.02, free  # every step after the sent ones is still explored
+    if name == "normal":  # a knot per step: a free step's noise is its own either way
+        assert jumps["after_sent"] == pytest.approx(jumps["horizon"], rel=0.1), jumps
+    else:  # the held knot at step d-1 leaves step d a fraction of a knot's noise (cubic the most, its
+        # not-a-knot spline reaching across knots: 0.45 against 0.83 here; linear 0.20 against 0.79)
+        assert jumps["after_sent"] < 0.6 * jumps["horizon"], jumps
+
+
+def test_after_sent_draws_its_knots_over_the_steps_from_the_last_action_sent_on():
+    ctrl = controller(delay=5, horizon=20, delay_sampling="after_sent")
+    window = ctrl.window_sampler
+    assert (type(window), window.horizon, window.num_knots, window.hold_first_knot) == (type(ctrl.sampler), 16, 4, True)
+    assert ctrl.noise_sampler is window
+    assert controller(delay=5, horizon=20).window_sampler is None  # 'horizon': the sampler itself draws
+
+
 @pytest.mark.parametrize(
     "kwargs,match",
     [
         ({"delay": 20}, r"assumed_delay_steps=20 must be below the horizon H=20"),
+        ({"delay": 2, "delay_sampling": "after"}, r"unknown delay_sampling 'after'; choose one of \('horizon', 'after_sent'\)"),
+        ({"delay": 18, "delay_sampling": "after_sent"},
+         r"delay_sampling='after_sent' with assumed_delay_steps=18 leaves the 3 steps .* CubicSpline-k4's knots"),
         ({"delay": -1}, r"assumed_delay_steps must be an integer >= 0, got -1"),
         ({"delay": 2, "nominal_mode": "knots"}, r"assumed_delay_steps=2 needs nominal_mode 'trajectory'.*got 'knots'"),
     ],

@@ -118,12 +118,17 @@ def test_disturbed_episode_runs():
     assert result.metrics.steps_run == 25
 
 
-def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so():
+@pytest.mark.parametrize("delay_sampling", ["horizon", "after_sent"])
+def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_sampling):
     from mppi_torch.app import result_row
 
     cfg = compose_config(["max_steps=12", "mppi.num_samples=4", "mppi.horizon=10", "sampler.num_knots=3",
-                          "disturbance.action_delay_steps=2", "mppi.assumed_delay_steps=2", "backend.nthread=1"])
+                          "disturbance.action_delay_steps=2", "mppi.assumed_delay_steps=2", "backend.nthread=1",
+                          f"mppi.delay_sampling={delay_sampling}"])
     (result,) = run_episodes(cfg, [0])
     assert result.metrics.steps_run == 12 and np.isfinite(result.trace["ctrl"]).all()
     row = result_row(cfg, cfg.sampler, 0, 1)
-    assert (row["assumed_delay_steps"], row["action_delay_steps"]) == (2, 2)
+    assert (row["assumed_delay_steps"], row["action_delay_steps"], row["delay_sampling"]) == (2, 2, delay_sampling)
+    # without a delay assumed the setting changes nothing, and the row says the default's
+    undelayed = compose_config(["mppi.assumed_delay_steps=0", f"mppi.delay_sampling={delay_sampling}"])
+    assert result_row(undelayed, undelayed.sampler, 0, 1)["delay_sampling"] == "horizon"

@@ -174,3 +174,15 @@ def test_matched_scale_follows_the_correlated_noise():
 def test_bad_correlation_length_is_rejected_with_its_value(bad):
     with pytest.raises(ValueError, match="correlation length"):
         make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4, noise_correlation=bad)
+
+
+@pytest.mark.parametrize("name,num_knots", METHODS)
+def test_matched_scale_of_a_held_first_knot_matches_the_steps_that_have_noise(name, num_knots):
+    held = make_sampler(name, H, SIGMA, *WIDE, num_knots=num_knots, hold_first_knot=True)
+    scale = held.noise_scale_for("matched")
+    generator = torch.Generator().manual_seed(0)
+    batch = held.sample(torch.zeros(1, held.num_knots, M, dtype=torch.float64), NUM_SAMPLES, generator, held.sigma * scale)
+    variance = batch.controls[0, :, 1:].var(dim=0)  # the held step 0 has none
+    assert float((variance.mean(dim=0) / held.sigma**2).mean()) == pytest.approx(1.0, rel=0.03)
+    if name == "normal":
+        assert scale == 1.0

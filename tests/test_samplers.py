@@ -170,3 +170,28 @@ def test_one_generator_per_controller_matches_single_controller_draws():
     batched = sampler.sample(knots, 4, [torch.Generator().manual_seed(s) for s in (5, 6, 7)]).controls
     alone = sampler.sample(knots[1:2], 4, torch.Generator().manual_seed(6)).controls
     torch.testing.assert_close(batched[1:2], alone, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("name,k", [("normal", None), ("cubic", 4), ("bezier", 4), ("linear", 10)])
+@pytest.mark.parametrize("noise_correlation", [0.0, 6.5])
+def test_a_held_first_knot_starts_every_sample_at_the_nominal_and_leaves_the_rest_sampled(name, k, noise_correlation):
+    sampler = make_sampler(name, H, SIGMA, *WIDE, num_knots=k, noise_correlation=noise_correlation, hold_first_knot=True)
+    nominal = random_knots(sampler.num_knots)
+    batch = sampler.sample(nominal, 64, torch.Generator().manual_seed(3))
+    assert torch.all(batch.noise[:, :, 0] == 0)
+    # every basis passes through its first knot (Bezier through its first control point)
+    torch.testing.assert_close(batch.controls[:, :, 0], nominal[:, None, 0].expand(-1, 64, -1), rtol=0, atol=1e-12)
+    assert batch.noise[:, :, 1:].std(dim=1).min() > 0
+
+
+@pytest.mark.parametrize("name,k", [("normal", None), ("cubic", 4), ("bezier", 4), ("linear", 10)])
+def test_with_horizon_rebuilds_the_same_strategy_on_the_same_device_and_dtype(name, k):
+    sampler = make_sampler(name, H, SIGMA, *WIDE, num_knots=k, noise_correlation=6.5).to(dtype=torch.float32)
+    window = sampler.with_horizon(25, hold_first_knot=True)
+    assert (type(window), window.horizon, window.num_knots if k else None) == (type(sampler), 25, k)
+    assert (window.noise_correlation, window.hold_first_knot, window.sigma.dtype) == (6.5, True, torch.float32)
+    torch.testing.assert_close(window.sigma, sampler.sigma)
+    fresh = make_sampler(name, 25, SIGMA, *WIDE, num_knots=k, noise_correlation=6.5, hold_first_knot=True)
+    torch.testing.assert_close(window.basis, fresh.basis.float())
+    with pytest.raises(ValueError, match=r"num_knots K must be an integer with 2 <= K <= H=3, got 4"):
+        make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4).with_horizon(3)
