@@ -500,6 +500,25 @@ def test_pooled_sweeps_count_each_backends_episodes(tmp_path: Path):
     assert "Pooled backends" in comparison and "Batched run" in comparison  # its "ms ours" is not one controller's
 
 
+def test_a_globbed_list_of_run_dirs_is_named_by_its_folder_in_the_report(tmp_path: Path):
+    from mppi_torch.analysis.report import describe_sources
+
+    sweep, other = tmp_path / "sweep", tmp_path / "other"
+    runs = [sweep / f"seed={s}" for s in range(4)]
+    for s, run in enumerate(runs):
+        write_results(run, [row(seed=s)])
+    write_results(other / "seed=9", [row(seed=9)])
+    assert describe_sources([other, *runs]) == f"{other}, {sweep}/ (4 run dirs)"
+    # two run dirs, or folders that are not run dirs themselves, are named as given
+    assert describe_sources(runs[:2]) == f"{runs[0]}, {runs[1]}"
+    for name in ("a", "b", "c"):
+        write_results(tmp_path / "sweeps" / name / "run", [row()])
+    folders = [tmp_path / "sweeps" / name for name in ("a", "b", "c")]
+    assert describe_sources(folders) == ", ".join(str(f) for f in folders)
+    write_report([other, *runs], tmp_path / "report", n_boot=20)
+    assert f"Sweep: `{other}, {sweep}/ (4 run dirs)`" in (tmp_path / "report" / "tables.md").read_text()
+
+
 def test_pooled_report_needs_an_out_dir(tmp_path: Path):
     for name in ("a", "b"):
         write_results(tmp_path / name / "run", [row()])

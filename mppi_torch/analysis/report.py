@@ -32,6 +32,25 @@ from .tables import (format_tables, label_setting_variants, load_runs, summarize
                      write_csv)
 
 
+def describe_sources(dirs: Sequence[str | os.PathLike]) -> str:
+    """The report's sources in a line: three or more run dirs (each with its results.json) of one
+    folder, a shell glob's expansion, become ``folder/ (n run dirs)``; the rest are named as given."""
+    paths = [Path(d) for d in dirs]
+    is_run = {path: (path / "results.json").is_file() for path in paths}
+    siblings: dict[Path, int] = {}
+    for path in paths:
+        if is_run[path]:
+            siblings[path.parent] = siblings.get(path.parent, 0) + 1
+    parts, named = [], set()
+    for path in paths:
+        if not is_run[path] or siblings[path.parent] < 3:
+            parts.append(str(path))
+        elif path.parent not in named:
+            named.add(path.parent)
+            parts.append(f"{path.parent}/ ({siblings[path.parent]} run dirs)")
+    return ", ".join(parts)
+
+
 def write_report(
     sweep_dir: str | os.PathLike | Sequence[str | os.PathLike], out_dir: str | os.PathLike | None = None, *,
     cap: int | None = None, n_boot: int = 2000, seed: int = 0, timing: str | os.PathLike | None = None,
@@ -60,8 +79,7 @@ def write_report(
     paths: dict[str, Path | list[Path]] = {
         "episodes": write_csv(df, out / "episodes.csv"),
         "summary": write_csv(summary, out / "summary.csv"),
-        "tables": write_text(out / "tables.md", format_tables(summary, settings=settings,
-                                                        source=", ".join(str(d) for d in sweeps))),
+        "tables": write_text(out / "tables.md", format_tables(summary, settings=settings, source=describe_sources(sweeps))),
     }
     from .axes import swept_axes
 
