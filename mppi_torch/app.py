@@ -14,7 +14,7 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import (ConfigError, MPPISettings, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
+from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
                      validate_run_config)
 from .labels import method_label, qualifier
 from .versions import installed_versions
@@ -109,8 +109,8 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "weighting": cfg.mppi.weighting,
         "nominal_mode": cfg.mppi.nominal_mode,
         "assumed_delay_steps": cfg.mppi.assumed_delay_steps,
-        # without a delay it changes nothing: such a row is the default's controller
-        "delay_sampling": cfg.mppi.delay_sampling if cfg.mppi.assumed_delay_steps else MPPISettings.delay_sampling,
+        # without a delay it changes nothing, and the knots lie over the horizon either way
+        "delay_sampling": cfg.mppi.delay_sampling if cfg.mppi.assumed_delay_steps else "horizon",
         "noise_mode": sampler.noise_mode,
         "noise_correlation": sampler.noise_correlation,
         "max_steps": cfg.max_steps,

@@ -129,6 +129,6 @@ def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_samp
     assert result.metrics.steps_run == 12 and np.isfinite(result.trace["ctrl"]).all()
     row = result_row(cfg, cfg.sampler, 0, 1)
     assert (row["assumed_delay_steps"], row["action_delay_steps"], row["delay_sampling"]) == (2, 2, delay_sampling)
-    # without a delay assumed the setting changes nothing, and the row says the default's
+    # without a delay assumed the setting changes nothing: the knots lie over the horizon either way
     undelayed = compose_config(["mppi.assumed_delay_steps=0", f"mppi.delay_sampling={delay_sampling}"])
     assert result_row(undelayed, undelayed.sampler, 0, 1)["delay_sampling"] == "horizon"

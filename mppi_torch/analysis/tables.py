@@ -75,7 +75,7 @@ STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighti
 DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
     "noise_correlation": SamplerConfig.noise_correlation,
     "assumed_delay_steps": MPPISettings.assumed_delay_steps,
-    "delay_sampling": MPPISettings.delay_sampling,
+    "delay_sampling": "horizon",  # what a delay-aware planner did before the setting existed, whatever the default
     **{name: getattr(DisturbanceSettings, name) for name in ("push_impulse", "friction_scale", "payload_mass", "action_delay_steps")},
 }
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
