@@ -367,8 +367,10 @@ class Sampler(nn.Module):
             eps = torch.stack([torch.randn(shape, generator=g, **like) for g in generator])
         else:
             eps = torch.randn((batch,) + shape, generator=generator, **like)
-        if self.noise_correlation > 0 or self.hold_first_knot:
+        if self.noise_correlation > 0:
             eps = torch.einsum("kj,...jm->...km", self.noise_factor.to(eps.dtype), eps)
+        if self.hold_first_knot:  # what noise_factor's zero row 0 gives, without a (K, K) matmul
+            eps[..., 0, :] = 0.0
         noise = eps * scale
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))
