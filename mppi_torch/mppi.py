@@ -117,8 +117,11 @@ class MPPIController:
     and overwrites the first d, so a sample's free part need not start where the sent actions end
     (a jump at step d, for splines a knot's worth of noise); 'after_sent' spreads them over steps
     d-1..H-1 (``window_sampler``, the same strategy over H-d+1 steps) with the knot at step d-1,
-    the last action sent, held, so every sample continues from it. For Normal the two differ
-    only in which noise draws are spent where.
+    the last action sent, held, so every sample continues from it. The price is a limit on how far
+    the action sent can move per iteration: step d carries only the window basis' weight at its
+    step 1 of the knot noise (std 0.26 sigma for CubicSpline-k4, 0.08 for Bezier-cp4 at H = 40,
+    d = 4), which on the stairs leaves the planner too sluggish to climb
+    (docs/results/cpu_delay_aware/). For Normal the two differ only in which draws go where.
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
