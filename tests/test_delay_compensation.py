@@ -9,10 +9,11 @@ from mppi_torch.mppi import DELAY_SAMPLINGS, MPPIConfig, MPPIController
 from mppi_torch.samplers import make_sampler
 
 
-def controller(delay=0, horizon=20, nominal_mode="trajectory", delay_sampling="horizon", name="cubic", num_knots=4):
+def controller(delay=0, horizon=20, nominal_mode="trajectory", delay_sampling="horizon", name="cubic", num_knots=4,
+               num_samples=64):
     """CubicSpline-k4 (or `name`) MPPI for one action dimension, sigma 1, actions in [-5, 5]."""
     sampler = make_sampler(name, horizon, [1.0], [-5.0], [5.0], num_knots=num_knots)
-    config = MPPIConfig(num_samples=64, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay,
+    config = MPPIConfig(num_samples=num_samples, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay,
                         delay_sampling=delay_sampling)
     return MPPIController(sampler, config)
 
@@ -79,8 +80,8 @@ def test_after_sent_samples_continue_from_the_last_action_sent_where_horizon_sam
     start = torch.zeros(1, horizon, 1, dtype=torch.float64)
     jumps = {}
     for delay_sampling in DELAY_SAMPLINGS:
-        ctrl = controller(delay=d, horizon=horizon, delay_sampling=delay_sampling, name=name, num_knots=num_knots)
-        ctrl.config.num_samples = samples
+        ctrl = controller(delay=d, horizon=horizon, delay_sampling=delay_sampling, name=name, num_knots=num_knots,
+                          num_samples=samples)
         ctrl.reset(start, batch_size=1)
         controls = ctrl.sample(torch.Generator().manual_seed(1)).controls
         jumps[delay_sampling] = float((controls[..., d, 0] - controls[..., d - 1, 0]).abs().mean())
