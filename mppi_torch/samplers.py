@@ -378,10 +378,10 @@ class Sampler(nn.Module):
 
     def with_horizon(self, horizon: int, hold_first_knot: bool = False) -> "Sampler":
         """The same strategy (K, boundary, noise correlation, sigma, limits) over another horizon,
-        on this sampler's device and dtype; for the strategies of `make_sampler`."""
+        on this sampler's device and dtype; for the strategies of `make_sampler` (ValueError otherwise)."""
         if self.name not in SAMPLER_NAMES:
-            raise NotImplementedError(f"{type(self).__name__} cannot be rebuilt for another horizon; "
-                                      f"with_horizon knows the strategies {SAMPLER_NAMES}")
+            raise ValueError(f"{type(self).__name__} (name {self.name!r}) cannot be rebuilt for another horizon; "
+                             f"with_horizon knows the strategies {SAMPLER_NAMES}")
         rebuilt = make_sampler(
             self.name, horizon, self.sigma.tolist(), self.u_min.tolist(), self.u_max.tolist(),
             num_knots=None if self.name == "normal" else self.num_knots, boundary=getattr(self, "boundary", "not-a-knot"),

@@ -195,3 +195,14 @@ def test_with_horizon_rebuilds_the_same_strategy_on_the_same_device_and_dtype(na
     torch.testing.assert_close(window.basis, fresh.basis.float())
     with pytest.raises(ValueError, match=r"num_knots K must be an integer with 2 <= K <= H=3, got 4"):
         make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4).with_horizon(3)
+
+
+def test_a_strategy_make_sampler_does_not_know_is_not_rebuilt_for_another_horizon():
+    from mppi_torch.samplers import Sampler
+
+    class Ramp(Sampler):
+        name = "ramp"
+
+    ramp = Ramp(np.linspace(0.0, 1.0, H)[:, None], np.array([H - 1]), SIGMA, *WIDE)
+    with pytest.raises(ValueError, match=r"Ramp \(name 'ramp'\) cannot be rebuilt .* \('normal', 'cubic', 'bezier', 'linear'\)"):
+        ramp.with_horizon(20)
