@@ -132,3 +132,40 @@ def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_samp
     # without a delay assumed the setting changes nothing: the knots lie over the horizon either way
     undelayed = compose_config(["mppi.assumed_delay_steps=0", f"mppi.delay_sampling={delay_sampling}"])
     assert result_row(undelayed, undelayed.sampler, 0, 1)["delay_sampling"] == "horizon"
+
+
+DELAY_AWARE = ["max_steps=10", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1",
+               "disturbance.action_delay_steps=2", "mppi.assumed_delay_steps=2"]
+MIXED_SAMPLERS = [("normal", None), ("cubic", 4), ("bezier", 4)]
+
+
+@pytest.mark.parametrize("delay_sampling", ["horizon", "after_sent"])
+def test_a_delay_aware_batch_of_different_samplers_equals_their_single_runs(delay_sampling):
+    """Each sampler's group keeps its own pending actions and (after_sent) its own window sampler."""
+    from mppi_torch.config import SamplerConfig
+    from mppi_torch.episode import EpisodeSpec
+
+    cfg = compose_config(DELAY_AWARE + [f"mppi.delay_sampling={delay_sampling}"])
+    specs = [EpisodeSpec(seed, SamplerConfig(name, knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS)]
+    batched = run_episodes(cfg, specs)
+    for spec, result in zip(specs, batched):
+        (alone,) = run_episodes(cfg, [spec])
+        np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
+
+
+@pytest.mark.parametrize("delay_sampling", ["horizon", "after_sent"])
+def test_a_delay_aware_batch_on_the_warp_backend_follows_its_single_runs(delay_sampling):
+    """The GPU code path (Warp rollouts and plant, lockstep batch) with a delay-aware planner, on Warp's
+    CPU device: float32 worlds of one Data step independently, so a batch replays its single runs."""
+    pytest.importorskip("mujoco_warp")
+    from mppi_torch.config import SamplerConfig
+    from mppi_torch.episode import EpisodeSpec
+
+    cfg = compose_config(DELAY_AWARE + ["backend=warp", "backend.device=cpu", "max_steps=6",
+                                        f"mppi.delay_sampling={delay_sampling}"])
+    specs = [EpisodeSpec(seed, SamplerConfig(name, knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS[1:])]
+    batched = run_episodes(cfg, specs)
+    for spec, result in zip(specs, batched):
+        (alone,) = run_episodes(cfg, [spec])
+        assert np.isfinite(result.trace["ctrl"]).all() and result.metrics.steps_run == 6
+        np.testing.assert_allclose(result.trace["ctrl"], alone.trace["ctrl"], atol=1e-4)
