@@ -23,6 +23,7 @@ mppi:
   weighting: minmax      # reference code: min-max normalised costs; 'softmax' = paper eq. 3 on raw costs
   nominal_mode: trajectory
   assumed_delay_steps: 0 # the plant delay (control steps) the planner plans around; 0 = none, the paper
+  # (it plans only H - d steps past the actions already sent: lengthen the horizon by d to keep H's reach)
   delay_sampling: horizon # with a delay assumed: knots over all H steps, or 'after_sent' (from the last action sent on)
 
 hydra:

@@ -113,6 +113,9 @@ class MPPIController:
     action returned is step d of the update. Nothing else is kept: the checkpointed nominal carries
     the pending actions. At the start the planner assumes the initial trajectory is pending, where a
     delayed plant (mppi_torch.sim.disturbances) repeats the first action it gets.
+    The plan then reaches only H - d steps past the actions sent; a horizon lengthened by d keeps
+    the undelayed look-ahead (CubicSpline-k4 on the stairs delayed 4 steps: 17/20 with H = 44, 9/20
+    with H = 40; docs/results/cpu_delay_aware/).
     delay_sampling says where the sampler's knots lie then: 'horizon' spreads them over all H steps
     and overwrites the first d, so a sample's free part need not start where the sent actions end
     (a jump at step d, for splines a knot's worth of noise); 'after_sent' spreads them over steps
