@@ -119,11 +119,8 @@ def test_bad_delays_are_rejected_with_the_value(kwargs, match):
 
 
 def test_after_sent_names_the_setting_when_the_sampler_cannot_be_rebuilt():
-    from mppi_torch.samplers import Sampler
+    from conftest import ramp_sampler
 
-    class Ramp(Sampler):
-        name = "ramp"
-
-    ramp = Ramp(torch.linspace(0.0, 1.0, 20, dtype=torch.float64)[:, None].numpy(), [19], [1.0], [-5.0], [5.0])
+    ramp = ramp_sampler(20, [1.0], [-5.0], [5.0])
     with pytest.raises(ValueError, match=r"delay_sampling='after_sent' with assumed_delay_steps=3 .* cannot be rebuilt"):
         MPPIController(ramp, MPPIConfig(assumed_delay_steps=3, delay_sampling="after_sent"))

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import torch
+from conftest import batched_and_alone
 
 from mppi_torch.app import compose_config
 from mppi_torch.episode import build_backend, run_episodes
@@ -147,9 +148,7 @@ def test_a_delay_aware_batch_of_different_samplers_equals_their_single_runs(dela
 
     cfg = compose_config(DELAY_AWARE + [f"mppi.delay_sampling={delay_sampling}"])
     specs = [EpisodeSpec(seed, SamplerConfig(name, knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS)]
-    batched = run_episodes(cfg, specs)
-    for spec, result in zip(specs, batched):
-        (alone,) = run_episodes(cfg, [spec])
+    for result, alone in batched_and_alone(cfg, specs):
         np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
 
 
@@ -164,8 +163,6 @@ def test_a_delay_aware_batch_on_the_warp_backend_follows_its_single_runs(delay_s
     cfg = compose_config(DELAY_AWARE + ["backend=warp", "backend.device=cpu", "max_steps=6",
                                         f"mppi.delay_sampling={delay_sampling}"])
     specs = [EpisodeSpec(seed, SamplerConfig(name, knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS[1:])]
-    batched = run_episodes(cfg, specs)
-    for spec, result in zip(specs, batched):
-        (alone,) = run_episodes(cfg, [spec])
+    for result, alone in batched_and_alone(cfg, specs):
         assert np.isfinite(result.trace["ctrl"]).all() and result.metrics.steps_run == 6
         np.testing.assert_allclose(result.trace["ctrl"], alone.trace["ctrl"], atol=1e-4)

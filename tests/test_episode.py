@@ -9,6 +9,7 @@ import numpy as np
 import torch
 import pandas as pd
 import pytest
+from conftest import batched_and_alone
 
 from mppi_torch.app import compose_config
 from mppi_torch.episode import run_episodes
@@ -75,9 +76,7 @@ def test_a_batch_of_different_samplers_equals_their_single_runs():
         EpisodeSpec(2, SamplerConfig("linear", 5)),
         EpisodeSpec(3, SamplerConfig("cubic", 4)),
     ]
-    batched = run_episodes(cfg, specs)
-    for spec, result in zip(specs, batched):
-        (alone,) = run_episodes(cfg, [spec])
+    for spec, (result, alone) in zip(specs, batched_and_alone(cfg, specs)):
         np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
         assert result.sampler == spec.sampler
 

@@ -198,11 +198,8 @@ def test_with_horizon_rebuilds_the_same_strategy_on_the_same_device_and_dtype(na
 
 
 def test_a_strategy_make_sampler_does_not_know_is_not_rebuilt_for_another_horizon():
-    from mppi_torch.samplers import Sampler
+    from conftest import ramp_sampler
 
-    class Ramp(Sampler):
-        name = "ramp"
-
-    ramp = Ramp(np.linspace(0.0, 1.0, H)[:, None], np.array([H - 1]), SIGMA, *WIDE)
+    ramp = ramp_sampler(H, SIGMA, *WIDE)
     with pytest.raises(ValueError, match=r"Ramp \(name 'ramp'\) cannot be rebuilt .* \('normal', 'cubic', 'bezier', 'linear'\)"):
         ramp.with_horizon(20)
