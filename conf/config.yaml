@@ -7,8 +7,8 @@ defaults:
   - sampler: cubic
   - backend: cpu
   - _self_
-  - optional method: null      # e.g. method=cubic_k8: the paper's named methods
-  - optional experiment: null  # e.g. experiment=paper: a whole study
+  - method: null               # e.g. method=cubic_k8: the paper's named methods
+  - experiment: null           # e.g. experiment=paper: a whole study
 
 seed: 0
 max_steps: 4000

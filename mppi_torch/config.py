@@ -174,10 +174,9 @@ def register_schemas() -> None:
     from hydra.core.config_store import ConfigStore
 
     store = ConfigStore.instance()
+    # one node types the whole run (its task, sampler, backend fields are the typed groups); a
+    # schema stored inside a group would be offered, and accepted, as one of the group's options
     store.store(name="run_schema", node=RunConfig)
-    store.store(group="task", name="task_schema", node=TaskConfig)
-    store.store(group="sampler", name="sampler_schema", node=SamplerConfig)
-    store.store(group="backend", name="backend_schema", node=BackendConfig)
 
 
 def _check_sampler(key: str, s: Any, horizon: int) -> None:

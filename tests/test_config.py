@@ -94,6 +94,10 @@ def run_cli(*args, cwd):
         (["task=stairz"], "Available options in 'task'"),
         (["sampler=spline"], "Available options in 'sampler'"),
         (["backend=tpu"], "Available options in 'backend'"),
+        # the named methods and experiments are groups with no default: a typo must not run the default
+        (["method=cubic_k44"], "Available options in 'method'"),
+        (["experiment=papr"], "Available options in 'experiment'"),
+        (["task=task_schema"], "Could not find 'task/task_schema'"),  # the typed schema is not a task
         (["sampler.num_knot=4"], "num_knot"),
         (["sampler.num_knots=50"], "K=50 must satisfy 2 <= K <= H=40"),
         (["mppi.num_samples=-3"], "N=-3 must be >= 1"),
