@@ -204,7 +204,7 @@ def validate_run_config(cfg: Any) -> None:
     m = cfg.mppi
     _check(m.num_samples >= 1, f"mppi.num_samples N={m.num_samples} must be >= 1")
     _check(m.horizon >= 2, f"mppi.horizon H={m.horizon} must be >= 2")
-    _check(m.temperature > 0, f"mppi.temperature lambda={m.temperature} must be > 0")
+    _check(0 < m.temperature < math.inf, f"mppi.temperature lambda={m.temperature} must be a finite number > 0")
     _check(m.weighting in WEIGHTINGS, f"mppi.weighting={m.weighting!r}; valid: {list(WEIGHTINGS)}")
     _check(m.nominal_mode in NOMINAL_MODES, f"mppi.nominal_mode={m.nominal_mode!r}; valid: {list(NOMINAL_MODES)}")
     _check(0 <= m.assumed_delay_steps < m.horizon,

@@ -6,6 +6,7 @@ Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -33,8 +34,8 @@ def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "soft
     """
     if weighting not in WEIGHTINGS:
         raise ValueError(f"unknown weighting {weighting!r}; choose one of {WEIGHTINGS}")
-    if not temperature > 0:
-        raise ValueError(f"temperature lambda must be > 0, got {temperature}")
+    if not 0 < temperature < math.inf:
+        raise ValueError(f"temperature lambda must be a finite number > 0, got {temperature}")
     finite = torch.isfinite(costs)
     any_finite = finite.any(dim=-1, keepdim=True)
     inf = torch.tensor(float("inf"), dtype=costs.dtype, device=costs.device)
@@ -76,8 +77,8 @@ class MPPIConfig:
     def validate(self) -> None:
         if int(self.num_samples) != self.num_samples or self.num_samples < 1:
             raise ValueError(f"num_samples N must be an integer >= 1, got {self.num_samples}")
-        if not self.temperature > 0:
-            raise ValueError(f"temperature lambda must be > 0, got {self.temperature}")
+        if not 0 < self.temperature < math.inf:
+            raise ValueError(f"temperature lambda must be a finite number > 0, got {self.temperature}")
         if self.weighting not in WEIGHTINGS:
             raise ValueError(f"unknown weighting {self.weighting!r}; choose one of {WEIGHTINGS}")
         if self.nominal_mode not in NOMINAL_MODES:
@@ -197,6 +198,11 @@ class MPPIController:
         assumed_delay_steps d, its step d: the first action not sent yet).
         """
         self._require_reset()
+        samples = tuple(batch.controls.shape[:2])  # (B, N)
+        if tuple(costs.shape) != samples:
+            raise ValueError(f"costs must be (B, N) = {samples}, one per sample of the batch; got {tuple(costs.shape)}")
+        if active is not None and tuple(active.shape) != samples[:1]:
+            raise ValueError(f"active must be (B,) = {samples[:1]}, one flag per controller; got {tuple(active.shape)}")
         weights = mppi_weights(costs, self.config.temperature, self.config.weighting)
         has_weight = weights.sum(dim=1) > 0
         keep = ~has_weight if active is None else (~has_weight | ~active)

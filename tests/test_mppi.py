@@ -49,6 +49,8 @@ def test_bad_weighting_and_temperature_rejected():
         mppi_weights(torch.zeros(1, 2), 1.0, "boltzmann")
     with pytest.raises(ValueError, match="lambda"):
         mppi_weights(torch.zeros(1, 2), -1.0)
+    with pytest.raises(ValueError, match="lambda must be a finite number > 0, got inf"):
+        mppi_weights(torch.zeros(1, 2), float("inf"))
 
 
 def test_shift_repeats_last_step():
@@ -94,6 +96,23 @@ def test_inactive_controllers_skip_the_update_but_shift():
     first = ctrl.update(batch, torch.rand(2, 8, dtype=torch.float64), active=torch.tensor([True, False]))
     assert ctrl.nominal[1].flatten().tolist() == [1.0, 2.0, 3.0, 4.0, 4.0] and first[1].item() == 0.0
     assert not torch.equal(ctrl.nominal[0], ctrl.nominal[1])
+
+
+@pytest.mark.parametrize(
+    "costs,active,match",
+    [
+        ((1, 8), None, r"costs must be \(B, N\) = \(2, 8\), one per sample of the batch; got \(1, 8\)"),  # would broadcast
+        ((8,), None, r"costs must be \(B, N\) = \(2, 8\)"),
+        ((2, 8), (3,), r"active must be \(B,\) = \(2,\), one flag per controller; got \(3,\)"),
+    ],
+)
+def test_update_names_costs_or_flags_of_the_wrong_shape(costs, active, match):
+    ctrl = MPPIController(make_sampler("normal", 5, [1.0], [-10.0], [10.0]), MPPIConfig(num_samples=8))
+    ctrl.reset(torch.zeros(1), batch_size=2)
+    batch = ctrl.sample(torch.Generator().manual_seed(0))
+    flags = None if active is None else torch.ones(active, dtype=torch.bool)
+    with pytest.raises(ValueError, match=match):
+        ctrl.update(batch, torch.rand(costs, dtype=torch.float64), active=flags)
 
 
 @pytest.mark.parametrize("name,k", [("normal", None), ("cubic", 4), ("cubic", 8), ("bezier", 4), ("linear", 10)])
