@@ -201,6 +201,8 @@ def run_episodes(
     check_device_present(cfg.backend.device)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
+    if B == 0:
+        raise ValueError("run_episodes needs at least one episode (a seed or an EpisodeSpec), got none")
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]
     like = dict(device=device, dtype=dtype)
     owns = backend is None

@@ -481,7 +481,10 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point: 0 on success, 2 on bad input, 1 when no OpenGL backend works."""
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.no_video and args.plot is None:
+        parser.error("--no-video leaves nothing to write; add --plot FILE.png for the trajectory plot")
     try:
         if not args.no_video:
             path = render_episode(

@@ -18,6 +18,7 @@ Shapes: B controllers, N samples, H horizon steps, K knots, m action dimensions.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -343,7 +344,8 @@ class Sampler(nn.Module):
 
         nominal_knots: (B, K, m) on the device/dtype the samples will have.
         sigma: optional (m,) or (B, m) per-joint noise scale replacing the module's ``sigma``
-            (the tasks switch it with the gait).
+            (the tasks switch it with the gait). Its shape is checked, its values are not (that
+            would wait for the GPU every call); a negative scale draws the same Gaussian noise.
         generator: a ``torch.Generator`` on the nominal's device, or one per controller (B of
             them); seeds the noise explicitly.
         Returns controls (B, N, H, m), knots and noise (B, N, K, m).
@@ -356,6 +358,9 @@ class Sampler(nn.Module):
             )
         batch = nominal_knots.shape[0]
         scale = self.sigma if sigma is None else torch.as_tensor(sigma)
+        if scale.shape not in ((self.action_dim,), (batch, self.action_dim)):
+            raise ValueError(f"sigma must be (m,) = ({self.action_dim},) or (B, m) = ({batch}, {self.action_dim}); "
+                             f"got {tuple(scale.shape)}")
         scale = scale.to(device=nominal_knots.device, dtype=nominal_knots.dtype)
         scale = scale.reshape(-1, 1, 1, self.action_dim) if scale.ndim == 2 else scale
         shape = (num_samples, self.num_knots, self.action_dim)
@@ -375,6 +380,16 @@ class Sampler(nn.Module):
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))
         return SampleBatch(controls=controls, knots=knots, noise=noise)
+
+    def forward(
+        self,
+        nominal_knots: torch.Tensor,
+        num_samples: int,
+        generator: torch.Generator | Sequence[torch.Generator] | None = None,
+        sigma: torch.Tensor | None = None,
+    ) -> SampleBatch:
+        """``sampler(nominal_knots, N)`` is ``sample``: nominal (B, K, m) -> controls (B, N, H, m)."""
+        return self.sample(nominal_knots, num_samples, generator, sigma)
 
     def with_horizon(self, horizon: int, hold_first_knot: bool = False) -> "Sampler":
         """The same strategy (K, boundary, noise correlation, sigma, limits) over another horizon,
@@ -531,13 +546,14 @@ def make_sampler(
 
 
 def _check_horizon(horizon: int) -> None:
-    if int(horizon) != horizon or horizon < 2:
-        raise ValueError(f"horizon H must be an integer >= 2, got {horizon}")
+    # Integral, not int(x) == x: a float 40.0 would pass and fail later inside numpy
+    if not isinstance(horizon, numbers.Integral) or isinstance(horizon, bool) or horizon < 2:
+        raise ValueError(f"horizon H must be an integer >= 2, got {horizon!r}")
 
 
 def _check_knots(horizon: int, num_knots: int, what: str) -> None:
     _check_horizon(horizon)
-    if int(num_knots) != num_knots or not 2 <= num_knots <= horizon:
+    if not isinstance(num_knots, numbers.Integral) or isinstance(num_knots, bool) or not 2 <= num_knots <= horizon:
         raise ValueError(f"{what} K must be an integer with 2 <= K <= H={horizon}, got {num_knots}")
     if len(set(knot_indices(horizon, num_knots).tolist())) != num_knots:
         raise ValueError(f"{what} K={num_knots} gives repeated rounded knot steps for H={horizon}")

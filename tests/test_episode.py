@@ -30,6 +30,11 @@ def test_short_episode_runs_and_reports_finite_metrics():
     assert result.trace["qpos"][-1, 2] > result.trace["qpos"][0, 2] + 0.03
 
 
+def test_no_episodes_is_a_clear_error():
+    with pytest.raises(ValueError, match=r"run_episodes needs at least one episode .* got none"):
+        run_episodes(compose_config(SHORT), [])
+
+
 def test_batched_episodes_equal_single_episodes():
     cfg = compose_config(SHORT + ["max_steps=15"])
     batched = run_episodes(cfg, [3, 4])

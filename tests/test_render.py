@@ -138,3 +138,9 @@ def test_cli_plot_only(run_dir, tmp_path):
     proc = subprocess.run([*RENDER_CLI, str(run_dir), "--no-video", "--plot", str(out)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert out.stat().st_size > 0
+
+
+def test_cli_no_video_without_a_plot_is_refused(run_dir):
+    proc = subprocess.run([*RENDER_CLI, str(run_dir), "--no-video"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "--no-video leaves nothing to write; add --plot FILE.png" in proc.stderr

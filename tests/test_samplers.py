@@ -1,5 +1,7 @@
 """Sampler maths against scipy / numpy references, plus shapes, devices, clipping and seeding."""
 
+import re
+
 import numpy as np
 import pytest
 import torch
@@ -203,3 +205,32 @@ def test_a_strategy_make_sampler_does_not_know_is_not_rebuilt_for_another_horizo
     ramp = ramp_sampler(H, SIGMA, *WIDE)
     with pytest.raises(ValueError, match=r"Ramp \(name 'ramp'\) cannot be rebuilt .* \('normal', 'cubic', 'bezier', 'linear'\)"):
         ramp.with_horizon(20)
+
+
+def test_calling_a_sampler_is_sample():
+    sampler = make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4)
+    knots = random_knots(4)
+    called = sampler(knots, 5, torch.Generator().manual_seed(3))
+    sampled = sampler.sample(knots, 5, torch.Generator().manual_seed(3))
+    assert called.controls.shape == (3, 5, H, M)
+    torch.testing.assert_close(called.controls, sampled.controls)
+
+
+@pytest.mark.parametrize(
+    "horizon,k,match",
+    [
+        (H, 4.0, r"num_knots K must be an integer with 2 <= K <= H=40, got 4.0"),  # numpy would fail on it later
+        (40.0, 4, r"horizon H must be an integer >= 2, got 40.0"),
+        (H, True, r"num_knots K must be an integer .* got True"),
+    ],
+)
+def test_knot_counts_and_horizons_must_be_integers(horizon, k, match):
+    with pytest.raises(ValueError, match=match):
+        make_sampler("cubic", horizon, SIGMA, *WIDE, num_knots=k)
+
+
+@pytest.mark.parametrize("shape", [(M + 1,), (2, M), (3, M, 1)])
+def test_a_sigma_override_of_the_wrong_shape_is_named(shape):
+    sampler = make_sampler("linear", H, SIGMA, *WIDE, num_knots=10)
+    with pytest.raises(ValueError, match=rf"sigma must be \(m,\) = \(12,\) or \(B, m\) = \(3, 12\); got {re.escape(str(shape))}"):
+        sampler.sample(random_knots(10), 4, sigma=torch.full(shape, 0.1, dtype=torch.float64))
