@@ -101,7 +101,9 @@ class TaskConfig:
 @dataclass
 class SamplerConfig:
     name: str = "cubic"
-    num_knots: Optional[int] = 4  # knots / control points / waypoints; ignored by 'normal'
+    # knots / control points / waypoints; ignored by 'normal' (K = H), so that one task x sampler x K
+    # sweep can hold it: the report counts its repeated episodes once (analysis.load_runs)
+    num_knots: Optional[int] = 4
     boundary: str = "not-a-knot"  # cubic spline end condition
     # "paper": sigma as configured; "matched": knot sigma scaled so the horizon-averaged per-step
     # control variance equals the Normal sampler's (tells a structure effect from a noise-level one)
