@@ -7,6 +7,7 @@ import math
 import statistics
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -252,6 +253,16 @@ def test_summarize_explicit_cap_and_population_std():
     assert cs["steps_capped_mean"] == pytest.approx(statistics.mean(capped))
     assert cs["steps_capped_std"] == pytest.approx(statistics.pstdev(capped))
     assert s.loc[("walk_straight", "Zeta-x9"), "steps_capped_std"] == 0.0  # ddof=0 defines it for n=1
+
+
+def test_summarize_warns_when_one_row_mixes_step_caps():
+    df = pd.DataFrame([row(), fail(50, max_steps=50, seed=1), fail(4000, seed=2)])
+    with pytest.warns(UserWarning, match=r"walk_straight CubicSpline-k4: episodes with different step caps \[50, 4000\]"):
+        mixed = summarize(df, n_boot=10)
+    assert mixed.loc[0, "steps_capped_mean"] == pytest.approx((487 + 50 + 4000) / 3)  # each at its own cap
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # one cap given: nothing to warn about
+        summarize(df, cap=4000, n_boot=10)
 
 
 def test_summarize_pooled_ms_std_equals_std_over_all_iterations():

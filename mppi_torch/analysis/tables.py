@@ -408,6 +408,11 @@ def summarize(
         dt = df[df["task"] == task]
         for method in ordered(dt["method"], METHOD_ORDER):
             g = dt[dt["method"] == method]
+            caps = sorted(set(_col(g, "max_steps")[~np.isnan(_col(g, "max_steps"))].astype(int).tolist()))
+            if cap is None and len(caps) > 1:
+                # a failure counts at its own cap, so such a mean mixes episodes of different lengths
+                warnings.warn(f"{task} {method}: episodes with different step caps {caps} in one row; their failures "
+                              "count at their own cap (give one cap, mppi-report --cap, to compare them)", stacklevel=2)
             rows.append(_summarize_group(g, task, method, cap=cap, default_cap=default_cap, n_boot=n_boot,
                                          seed=seed, ddof=ddof))
     out = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
