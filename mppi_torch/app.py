@@ -14,8 +14,8 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, contact_solref_label, register_schemas,
-                     validate_run_config)
+from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, check_override_keys, contact_solref_label,
+                     register_schemas, validate_run_config)
 from .labels import method_label, qualifier
 from .versions import installed_versions
 
@@ -34,8 +34,14 @@ def compose_config(overrides: Sequence[str] = ()) -> RunConfig:
     from hydra import compose, initialize_config_dir
 
     register_schemas()
+    check_override_keys(overrides, config_groups())
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         return to_run_config(compose(config_name="config", overrides=list(overrides)))
+
+
+def config_groups() -> list[str]:
+    """The config groups under conf/ (task, sampler, method, experiment, ...)."""
+    return sorted(p.name for p in CONF_DIR.iterdir() if p.is_dir())
 
 
 def sampler_label(sampler: SamplerConfig) -> str:
@@ -261,6 +267,11 @@ def _hydra_main(cfg: DictConfig) -> None:
 
 def main() -> None:
     register_schemas()
+    try:  # before Hydra, whose message for an unknown key does not list the known ones
+        check_override_keys(sys.argv[1:], config_groups())
+    except ConfigError as err:
+        print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
+        sys.exit(2)
     _hydra_main()
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 from omegaconf import MISSING
 
@@ -169,6 +169,45 @@ class RunConfig:
     checkpoint_every_s: float = 120.0
     # pack several methods into one process: each sampler x num_episodes seeds, in lockstep
     batch_samplers: List[SamplerConfig] = field(default_factory=list)
+
+
+# settings users look for under another key: where they live
+_KEYS_ELSEWHERE = {"sigma": "task.noise_sigma.<gait> (per gait: in_place, walk, walk_fast, trot; hip, thigh, calf)"}
+
+
+def check_override_keys(overrides: Sequence[str], groups: Sequence[str] = ()) -> None:
+    """Raise ConfigError for a `key=value` override whose dotted key the RunConfig schema does not
+    have, naming the keys that level has and the closest one. Hydra rejects such a key too, but
+    without the valid ones; `+key` / `~key` / `hydra.*` / `group@package` overrides are left to it,
+    as are keys below a field that is not itself a schema (dicts, lists)."""
+    import dataclasses
+    import difflib
+    import typing
+
+    for override in overrides:
+        key, eq, _ = override.partition("=")
+        if not eq or key.startswith(("+", "~", "-", "hydra")) or "@" in key or "/" in key:
+            continue
+        node: Any = RunConfig
+        path: list[str] = []
+        for part in key.split("."):
+            if not dataclasses.is_dataclass(node):
+                break  # a dict, list or plain value: not ours to check
+            fields = {f.name for f in dataclasses.fields(node)}
+            if not path and part in groups and part not in fields:
+                break  # a group that is not a field (method=..., experiment=...): Hydra checks its option
+            if part not in fields:
+                where = ".".join(path) or "the run config"
+                valid = sorted(fields | (set(groups) if not path else set()))
+                close = difflib.get_close_matches(part, valid, n=1)
+                hint = f"; did you mean {'.'.join([*path, close[0]])!r}?" if close else ""
+                if part in _KEYS_ELSEWHERE:
+                    hint = f"; {part} is set by {_KEYS_ELSEWHERE[part]}"
+                raise ConfigError(f"unknown key {key!r}: {where} has no {part!r}; its keys are {valid}{hint}")
+            path.append(part)
+            hint_type = typing.get_type_hints(node)[part]
+            optional = [a for a in typing.get_args(hint_type) if a is not type(None)]
+            node = optional[0] if typing.get_origin(hint_type) is typing.Union and len(optional) == 1 else hint_type
 
 
 def register_schemas() -> None:

@@ -99,7 +99,9 @@ def run_cli(*args, cwd):
         (["method=cubic_k44"], "Available options in 'method'"),
         (["experiment=papr"], "Available options in 'experiment'"),
         (["task=task_schema"], "Could not find 'task/task_schema'"),  # the typed schema is not a task
-        (["sampler.num_knot=4"], "num_knot"),
+        (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['boundary', 'name', 'noise_correlation', 'noise_mode', 'num_knots']; did you mean 'sampler.num_knots'?"),
+        (["-m", "mppi.horizn=40,44"], "mppi has no 'horizn'"),
+        (["sampler.sigma=-1"], "sigma is set by task.noise_sigma.<gait>"),
         (["sampler.num_knots=50"], "K=50 must satisfy 2 <= K <= H=40"),
         (["mppi.num_samples=-3"], "N=-3 must be >= 1"),
     ],
@@ -109,6 +111,18 @@ def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
     assert proc.returncode != 0
     assert match in proc.stderr + proc.stdout
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["task=stairs", "method=cubic_k8", "experiment=paper", "task.noise_sigma.walk_fast=[0.1,0.2,0.2]", "hydra.launcher.n_jobs=2",
+     "+extra=1", "task.planner_model.cone=elliptic", "batch_samplers=[{name: cubic, num_knots: 4}]", "seed=0,1,2"],
+)
+def test_known_keys_groups_and_hydra_syntax_pass_the_key_check(override):
+    from mppi_torch.app import config_groups
+    from mppi_torch.config import check_override_keys
+
+    check_override_keys([override], config_groups())  # raises for an unknown key
 
 
 def test_config_error_is_a_value_error():
