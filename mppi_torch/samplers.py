@@ -381,15 +381,9 @@ class Sampler(nn.Module):
         controls = self.clip(self.interpolate(knots))
         return SampleBatch(controls=controls, knots=knots, noise=noise)
 
-    def forward(
-        self,
-        nominal_knots: torch.Tensor,
-        num_samples: int,
-        generator: torch.Generator | Sequence[torch.Generator] | None = None,
-        sigma: torch.Tensor | None = None,
-    ) -> SampleBatch:
-        """``sampler(nominal_knots, N)`` is ``sample``: nominal (B, K, m) -> controls (B, N, H, m)."""
-        return self.sample(nominal_knots, num_samples, generator, sigma)
+    def forward(self, *args, **kwargs) -> SampleBatch:
+        """Calling the module is ``sample`` (a subclass's too): ``sampler(nominal_knots, N)``."""
+        return self.sample(*args, **kwargs)
 
     def with_horizon(self, horizon: int, hold_first_knot: bool = False) -> "Sampler":
         """The same strategy (K, boundary, noise correlation, sigma, limits) over another horizon,
