@@ -14,7 +14,7 @@ from typing import Sequence
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, check_override_keys, contact_solref_label,
+from .config import (ConfigError, RunConfig, SamplerConfig, check_device_present, check_overrides, contact_solref_label,
                      register_schemas, validate_run_config)
 from .labels import method_label, qualifier
 from .versions import installed_versions
@@ -34,7 +34,7 @@ def compose_config(overrides: Sequence[str] = ()) -> RunConfig:
     from hydra import compose, initialize_config_dir
 
     register_schemas()
-    check_override_keys(overrides, config_groups())
+    check_overrides(overrides, config_groups())
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         return to_run_config(compose(config_name="config", overrides=list(overrides)))
 
@@ -268,7 +268,7 @@ def _hydra_main(cfg: DictConfig) -> None:
 def main() -> None:
     register_schemas()
     try:  # before Hydra, whose message for an unknown key does not list the known ones
-        check_override_keys(sys.argv[1:], config_groups())
+        check_overrides(sys.argv[1:], config_groups())
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)

@@ -175,15 +175,20 @@ class RunConfig:
 _KEYS_ELSEWHERE = {"sigma": "task.noise_sigma.<gait> (per gait: in_place, walk, walk_fast, trot; hip, thigh, calf)"}
 
 
-def check_override_keys(overrides: Sequence[str], groups: Sequence[str] = ()) -> None:
+def check_overrides(overrides: Sequence[str], groups: Sequence[str] = ()) -> None:
     """Raise ConfigError for a `key=value` override whose dotted key the RunConfig schema does not
     have, naming the keys that level has and the closest one. Hydra rejects such a key too, but
     without the valid ones; `+key` / `~key` / `hydra.*` / `group@package` overrides are left to it,
-    as are keys below a field that is not itself a schema (dicts, lists)."""
+    as are keys below a field that is not itself a schema (dicts, lists). Also refuses `method=`
+    beside `sampler=`: the named method sets the sampler and would override the other in silence."""
     import dataclasses
     import difflib
     import typing
 
+    chosen = {o.partition("=")[0]: o.partition("=")[2] for o in overrides if "=" in o}
+    if "method" in chosen and "sampler" in chosen:
+        raise ConfigError(f"method={chosen['method']} sets the sampler and would override sampler={chosen['sampler']}; "
+                          "give one: method=NAME (a named method) or sampler=NAME with sampler.num_knots=K")
     for override in overrides:
         key, eq, _ = override.partition("=")
         if not eq or key.startswith(("+", "~", "-", "hydra")) or "@" in key or "/" in key:

@@ -102,6 +102,7 @@ def run_cli(*args, cwd):
         (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['boundary', 'name', 'noise_correlation', 'noise_mode', 'num_knots']; did you mean 'sampler.num_knots'?"),
         (["-m", "mppi.horizn=40,44"], "mppi has no 'horizn'"),
         (["sampler.sigma=-1"], "sigma is set by task.noise_sigma.<gait>"),
+        (["sampler=bezier", "method=cubic_k8"], "method=cubic_k8 sets the sampler and would override sampler=bezier"),
         (["sampler.num_knots=50"], "K=50 must satisfy 2 <= K <= H=40"),
         (["mppi.num_samples=-3"], "N=-3 must be >= 1"),
     ],
@@ -120,9 +121,9 @@ def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
 )
 def test_known_keys_groups_and_hydra_syntax_pass_the_key_check(override):
     from mppi_torch.app import config_groups
-    from mppi_torch.config import check_override_keys
+    from mppi_torch.config import check_overrides
 
-    check_override_keys([override], config_groups())  # raises for an unknown key
+    check_overrides([override], config_groups())  # raises for an unknown key
 
 
 def test_config_error_is_a_value_error():
