@@ -1,8 +1,9 @@
 """Typed configuration schemas (registered in Hydra's ConfigStore) and their value checks.
 
 Hydra rejects unknown groups/keys and wrong types by itself (the schemas make that possible);
-`validate_run_config` adds the value checks a schema cannot express (K > H, N < 1, sigma < 0, ...)
-and raises `ConfigError` with a message naming the bad value and the valid choices.
+`check_overrides` names, before Hydra runs, the keys an unknown override key could have been, and
+`validate_run_config` adds the value checks a schema cannot express (K > H, N < 1, sigma < 0, ...);
+both raise `ConfigError` with a message naming the bad value and the valid choices.
 """
 
 from __future__ import annotations
