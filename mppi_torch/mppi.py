@@ -23,6 +23,11 @@ NOMINAL_MODES = ("trajectory", "knots")
 DELAY_SAMPLINGS = ("horizon", "after_sent")
 
 
+def _check_temperature(temperature: float) -> None:
+    if not 0 < temperature < math.inf:
+        raise ValueError(f"temperature lambda must be a finite number > 0, got {temperature}")
+
+
 def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "softmax") -> torch.Tensor:
     """Importance weights over the sample axis: (B, N) -> (B, N), each row sums to 1.
 
@@ -34,8 +39,7 @@ def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "soft
     """
     if weighting not in WEIGHTINGS:
         raise ValueError(f"unknown weighting {weighting!r}; choose one of {WEIGHTINGS}")
-    if not 0 < temperature < math.inf:
-        raise ValueError(f"temperature lambda must be a finite number > 0, got {temperature}")
+    _check_temperature(temperature)
     finite = torch.isfinite(costs)
     any_finite = finite.any(dim=-1, keepdim=True)
     inf = torch.tensor(float("inf"), dtype=costs.dtype, device=costs.device)
@@ -77,8 +81,7 @@ class MPPIConfig:
     def validate(self) -> None:
         if int(self.num_samples) != self.num_samples or self.num_samples < 1:
             raise ValueError(f"num_samples N must be an integer >= 1, got {self.num_samples}")
-        if not 0 < self.temperature < math.inf:
-            raise ValueError(f"temperature lambda must be a finite number > 0, got {self.temperature}")
+        _check_temperature(self.temperature)
         if self.weighting not in WEIGHTINGS:
             raise ValueError(f"unknown weighting {self.weighting!r}; choose one of {WEIGHTINGS}")
         if self.nominal_mode not in NOMINAL_MODES:

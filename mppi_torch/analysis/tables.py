@@ -408,7 +408,8 @@ def summarize(
         dt = df[df["task"] == task]
         for method in ordered(dt["method"], METHOD_ORDER):
             g = dt[dt["method"] == method]
-            caps = sorted(set(_col(g, "max_steps")[~np.isnan(_col(g, "max_steps"))].astype(int).tolist()))
+            caps = np.unique(_col(g, "max_steps"))  # sorted; NaN (a crash row) last
+            caps = caps[~np.isnan(caps)].astype(int).tolist()
             if cap is None and len(caps) > 1:
                 # a failure counts at its own cap, so such a mean mixes episodes of different lengths
                 warnings.warn(f"{task} {method}: episodes with different step caps {caps} in one row; their failures "
