@@ -44,9 +44,22 @@ def test_shared_sections_overlap_and_exclusive_ones_run_alone():
 
 def test_exclusive_is_reentrant_and_may_nest_shared():
     lock = SharedExclusiveLock()
-    with lock.exclusive():
+    entered = {"nested": False, "other_thread": False}
+
+    def nest():
         with lock.exclusive():
-            with lock.shared():
-                pass
-    with lock.shared():  # released: others can enter
-        pass
+            with lock.exclusive():
+                with lock.shared():
+                    entered["nested"] = True
+
+    def other():  # once released, a second thread gets an exclusive section
+        with lock.exclusive():
+            entered["other_thread"] = True
+
+    for target in (nest, other):
+        # in a thread with a time-out, so a deadlock fails the test instead of hanging it
+        thread = threading.Thread(target=target, daemon=True)
+        thread.start()
+        thread.join(timeout=10)
+        assert not thread.is_alive(), f"{target.__name__}: deadlock"
+    assert entered == {"nested": True, "other_thread": True}
