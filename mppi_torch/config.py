@@ -8,7 +8,10 @@ both raise `ConfigError` with a message naming the bad value and the valid choic
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import math
+import typing
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence
 
@@ -182,10 +185,6 @@ def check_overrides(overrides: Sequence[str], groups: Sequence[str] = ()) -> Non
     without the valid ones; `+key` / `~key` / `hydra.*` / `group@package` overrides are left to it,
     as are keys below a field that is not itself a schema (dicts, lists). Also refuses `method=`
     beside `sampler=`: the named method sets the sampler and would override the other in silence."""
-    import dataclasses
-    import difflib
-    import typing
-
     chosen = {o.partition("=")[0]: o.partition("=")[2] for o in overrides if "=" in o}
     if "method" in chosen and "sampler" in chosen:
         raise ConfigError(f"method={chosen['method']} sets the sampler and would override sampler={chosen['sampler']}; "

@@ -13,7 +13,7 @@ from typing import Sequence
 import torch
 
 from .checkpoint import require_shape
-from .samplers import SampleBatch, Sampler
+from .samplers import SampleBatch, Sampler, is_integer
 
 WEIGHTINGS = ("softmax", "minmax")
 NOMINAL_MODES = ("trajectory", "knots")
@@ -79,14 +79,14 @@ class MPPIConfig:
     delay_sampling: str = "horizon"  # one of DELAY_SAMPLINGS; read only when assumed_delay_steps > 0
 
     def validate(self) -> None:
-        if int(self.num_samples) != self.num_samples or self.num_samples < 1:
+        if not is_integer(self.num_samples) or self.num_samples < 1:
             raise ValueError(f"num_samples N must be an integer >= 1, got {self.num_samples}")
         _check_temperature(self.temperature)
         if self.weighting not in WEIGHTINGS:
             raise ValueError(f"unknown weighting {self.weighting!r}; choose one of {WEIGHTINGS}")
         if self.nominal_mode not in NOMINAL_MODES:
             raise ValueError(f"unknown nominal_mode {self.nominal_mode!r}; choose one of {NOMINAL_MODES}")
-        if int(self.assumed_delay_steps) != self.assumed_delay_steps or self.assumed_delay_steps < 0:
+        if not is_integer(self.assumed_delay_steps) or self.assumed_delay_steps < 0:
             raise ValueError(f"assumed_delay_steps must be an integer >= 0, got {self.assumed_delay_steps}")
         if self.assumed_delay_steps and self.nominal_mode != "trajectory":
             raise ValueError(

@@ -539,19 +539,19 @@ def make_sampler(
     raise ValueError(f"unknown sampler {name!r}; choose one of {SAMPLER_NAMES}")
 
 
-def _is_integer(value) -> bool:
-    # Integral, not int(x) == x: a float 40.0 would pass and fail later inside numpy
+def is_integer(value) -> bool:
+    """An int (numpy's too), not a bool or a float: int(x) == x would pass 40.0, which fails later inside numpy or torch."""
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def _check_horizon(horizon: int) -> None:
-    if not _is_integer(horizon) or horizon < 2:
+    if not is_integer(horizon) or horizon < 2:
         raise ValueError(f"horizon H must be an integer >= 2, got {horizon!r}")
 
 
 def _check_knots(horizon: int, num_knots: int, what: str) -> None:
     _check_horizon(horizon)
-    if not _is_integer(num_knots) or not 2 <= num_knots <= horizon:
+    if not is_integer(num_knots) or not 2 <= num_knots <= horizon:
         raise ValueError(f"{what} K must be an integer with 2 <= K <= H={horizon}, got {num_knots}")
     if len(set(knot_indices(horizon, num_knots).tolist())) != num_knots:
         raise ValueError(f"{what} K={num_knots} gives repeated rounded knot steps for H={horizon}")
