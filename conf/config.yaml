@@ -25,6 +25,7 @@ mppi:
   assumed_delay_steps: 0 # the plant delay (control steps) the planner plans around; 0 = none, the paper
   # (it plans only H - d steps past the actions already sent: lengthen the horizon by d to keep H's reach)
   delay_sampling: horizon # with a delay assumed: knots over all H steps, or 'after_sent' (from the last action sent on)
+  sample_around: knots   # the noise perturbs the curve through the knots read off the nominal (paper), or 'nominal' itself
 
 hydra:
   job:

@@ -62,7 +62,7 @@ def sampler_label(sampler: SamplerConfig) -> str:
 RECORDED_ELSEWHERE = frozenset({
     "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "seed", "num_episodes",
     "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
-    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "mppi.delay_sampling", "max_steps", "task.plant_model.cone",
+    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "mppi.delay_sampling", "mppi.sample_around", "max_steps", "task.plant_model.cone",
     "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
     "disturbance.push_duration_steps", "disturbance.friction_scale", "disturbance.payload_mass",
     "disturbance.action_delay_steps", "disturbance.contact_solref", "output_dir",
@@ -117,6 +117,8 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "assumed_delay_steps": cfg.mppi.assumed_delay_steps,
         # without a delay it changes nothing, and the knots lie over the horizon either way
         "delay_sampling": cfg.mppi.delay_sampling if cfg.mppi.assumed_delay_steps else "horizon",
+        # Normal's basis is the identity, so its samples are the same either way
+        "sample_around": cfg.mppi.sample_around if sampler.name != "normal" else "knots",
         "noise_mode": sampler.noise_mode,
         "noise_correlation": sampler.noise_correlation,
         "max_steps": cfg.max_steps,

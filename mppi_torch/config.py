@@ -138,6 +138,9 @@ class MPPISettings:
     # with a delay assumed, where the sampler's knots lie (mppi_torch.mppi.DELAY_SAMPLINGS):
     # 'horizon' over all H steps, 'after_sent' from the last action sent on, continuing from it
     delay_sampling: str = "horizon"
+    # what the knot noise perturbs (mppi_torch.mppi.SAMPLE_AROUND): 'knots', the curve through the knots
+    # read off the nominal (the paper); 'nominal', the nominal trajectory itself
+    sample_around: str = "knots"
 
 
 @dataclass
@@ -244,7 +247,7 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
-    from .mppi import DELAY_SAMPLINGS, NOMINAL_MODES, WEIGHTINGS
+    from .mppi import DELAY_SAMPLINGS, NOMINAL_MODES, SAMPLE_AROUND, WEIGHTINGS
 
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi
@@ -258,6 +261,9 @@ def validate_run_config(cfg: Any) -> None:
     _check(m.assumed_delay_steps == 0 or m.nominal_mode == "trajectory",
            f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs mppi.nominal_mode='trajectory', got {m.nominal_mode!r}")
     _check(m.delay_sampling in DELAY_SAMPLINGS, f"mppi.delay_sampling={m.delay_sampling!r}; valid: {list(DELAY_SAMPLINGS)}")
+    _check(m.sample_around in SAMPLE_AROUND, f"mppi.sample_around={m.sample_around!r}; valid: {list(SAMPLE_AROUND)}")
+    _check(m.sample_around == "knots" or m.nominal_mode == "trajectory",
+           f"mppi.sample_around={m.sample_around!r} needs mppi.nominal_mode='trajectory', got {m.nominal_mode!r}")
 
     s = cfg.sampler
     _check_sampler("sampler", s, m.horizon)

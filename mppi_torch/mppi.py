@@ -21,6 +21,10 @@ NOMINAL_MODES = ("trajectory", "knots")
 # overwritten (session 25's planner); or over the steps from the last action sent on, that
 # knot held, so every sample continues from what the plant will apply
 DELAY_SAMPLINGS = ("horizon", "after_sent")
+# what a trajectory-mode sample perturbs: the curve through the knots read off the nominal (the
+# paper), or the nominal itself (Sampler.perturb); they differ where the basis does not reproduce
+# the nominal from its knots -- Bezier always, the others once the warm start has shifted it
+SAMPLE_AROUND = ("knots", "nominal")
 
 
 def _check_temperature(temperature: float) -> None:
@@ -77,6 +81,7 @@ class MPPIConfig:
     # which assumes none); see MPPIController
     assumed_delay_steps: int = 0
     delay_sampling: str = "horizon"  # one of DELAY_SAMPLINGS; read only when assumed_delay_steps > 0
+    sample_around: str = "knots"  # one of SAMPLE_AROUND; 'nominal' needs nominal_mode 'trajectory'
 
     def validate(self) -> None:
         if not is_integer(self.num_samples) or self.num_samples < 1:
@@ -95,6 +100,13 @@ class MPPIConfig:
             )
         if self.delay_sampling not in DELAY_SAMPLINGS:
             raise ValueError(f"unknown delay_sampling {self.delay_sampling!r}; choose one of {DELAY_SAMPLINGS}")
+        if self.sample_around not in SAMPLE_AROUND:
+            raise ValueError(f"unknown sample_around {self.sample_around!r}; choose one of {SAMPLE_AROUND}")
+        if self.sample_around == "nominal" and self.nominal_mode != "trajectory":
+            raise ValueError(
+                f"sample_around='nominal' needs nominal_mode 'trajectory' (in knot space the nominal is its knots), "
+                f"got {self.nominal_mode!r}"
+            )
 
 
 class MPPIController:
@@ -129,6 +141,13 @@ class MPPIController:
     step 1 of the knot noise (std 0.26 sigma for CubicSpline-k4, 0.08 for Bezier-cp4 at H = 40,
     d = 4), which on the stairs leaves the planner too sluggish to climb
     (docs/results/cpu_delay_aware/). For Normal the two differ only in which draws go where.
+
+    sample_around (trajectory mode) says what the knot noise perturbs: 'knots', the paper's
+    sampler, reads the knots off the nominal and samples the curve through them, so a basis that
+    does not reproduce the nominal from its knots replaces it by its own curve every iteration
+    (for Bezier a smoothed, shrunk copy; with a delay assumed, the action sent is then mostly a
+    blend of actions sent already: Bezier-cp4's step 16 of 40 puts 63 % of its weight on steps 0 and 13); 'nominal' adds the interpolated noise to the nominal itself
+    (`Sampler.perturb`), so the update moves the nominal only by the weighted noise.
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
@@ -174,15 +193,20 @@ class MPPIController:
         sampler's (B, N, K, m) -- as the trajectory-mode update reads only ``controls``.
         """
         self._require_reset()
-        d = self.config.assumed_delay_steps
+        d, N = self.config.assumed_delay_steps, self.config.num_samples
+        around_nominal = self.config.sample_around == "nominal"
         if self.window_sampler is not None:
-            window = self.window_sampler
-            batch = window.sample(window.knots_of(self.nominal[:, d - 1:]), self.config.num_samples, generator, sigma)
-            B, N = batch.controls.shape[:2]
+            window, free = self.window_sampler, self.nominal[:, d - 1:]
+            batch = window.perturb(free, N, generator, sigma) if around_nominal else \
+                window.sample(window.knots_of(free), N, generator, sigma)
+            B = batch.controls.shape[0]
             sent = self.nominal[:, None, : d - 1].expand(B, N, d - 1, self.sampler.action_dim)
             return SampleBatch(torch.cat([sent, batch.controls], dim=2), batch.knots, batch.noise)
-        knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
-        batch = self.sampler.sample(knots, self.config.num_samples, generator, sigma)
+        if around_nominal:
+            batch = self.sampler.perturb(self.nominal, N, generator, sigma)
+        else:
+            knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
+            batch = self.sampler.sample(knots, N, generator, sigma)
         if d:  # in place: the sampler's controls are a fresh tensor, and this runs every iteration
             batch.controls[:, :, :d] = self.nominal[:, None, :d]
         return batch

@@ -356,15 +356,55 @@ class Sampler(nn.Module):
             raise ValueError(
                 f"nominal knots must have shape (B, {self.num_knots}, {self.action_dim}), got {tuple(nominal_knots.shape)}"
             )
-        batch = nominal_knots.shape[0]
+        noise = self.draw_noise(nominal_knots.shape[0], num_samples, generator, sigma, nominal_knots)
+        knots = nominal_knots.unsqueeze(1) + noise
+        controls = self.clip(self.interpolate(knots))
+        return SampleBatch(controls=controls, knots=knots, noise=noise)
+
+    def perturb(
+        self,
+        trajectory: torch.Tensor,
+        num_samples: int,
+        generator: torch.Generator | Sequence[torch.Generator] | None = None,
+        sigma: torch.Tensor | None = None,
+    ) -> SampleBatch:
+        """Add the interpolated knot noise to a trajectory itself: (B, H, m) -> controls (B, N, H, m).
+
+        controls = clip(trajectory + basis @ noise), with the same noise `sample` draws from the
+        same generator. `sample(knots_of(trajectory))` is instead the curve through the knots read
+        off the trajectory plus that noise: the same for Normal, and for the interpolating bases
+        wherever the trajectory is their interpolant, but for Bezier (whose curve misses its inner
+        control points) a smoothed, shrunk copy of the trajectory (MPPIConfig.sample_around).
+        ``knots`` are knots_of(trajectory) + noise, ``noise`` is (B, N, K, m); sigma and generator
+        as for `sample`.
+        """
+        if trajectory.ndim != 3 or trajectory.shape[1:] != (self.horizon, self.action_dim):
+            raise ValueError(
+                f"the trajectory must have shape (B, {self.horizon}, {self.action_dim}), got {tuple(trajectory.shape)}"
+            )
+        noise = self.draw_noise(trajectory.shape[0], num_samples, generator, sigma, trajectory)
+        controls = self.clip(trajectory.unsqueeze(1) + self.interpolate(noise))
+        return SampleBatch(controls=controls, knots=self.knots_of(trajectory).unsqueeze(1) + noise, noise=noise)
+
+    def draw_noise(
+        self,
+        batch: int,
+        num_samples: int,
+        generator: torch.Generator | Sequence[torch.Generator] | None,
+        sigma: torch.Tensor | None,
+        like_tensor: torch.Tensor,
+    ) -> torch.Tensor:
+        """The scaled (and, with noise_correlation, correlated) knot noise (B, N, K, m) on like_tensor's device/dtype."""
+        if num_samples < 1:
+            raise ValueError(f"num_samples must be >= 1, got {num_samples}")
         scale = self.sigma if sigma is None else torch.as_tensor(sigma)
         if scale.shape not in ((self.action_dim,), (batch, self.action_dim)):
             raise ValueError(f"sigma must be (m,) = ({self.action_dim},) or (B, m) = ({batch}, {self.action_dim}); "
                              f"got {tuple(scale.shape)}")
-        scale = scale.to(device=nominal_knots.device, dtype=nominal_knots.dtype)
+        scale = scale.to(device=like_tensor.device, dtype=like_tensor.dtype)
         scale = scale.reshape(-1, 1, 1, self.action_dim) if scale.ndim == 2 else scale
         shape = (num_samples, self.num_knots, self.action_dim)
-        like = dict(device=nominal_knots.device, dtype=nominal_knots.dtype)
+        like = dict(device=like_tensor.device, dtype=like_tensor.dtype)
         if isinstance(generator, (list, tuple)):
             # one stream per controller, so a batched episode draws exactly what it would alone
             if len(generator) != batch:
@@ -376,10 +416,7 @@ class Sampler(nn.Module):
             eps = torch.einsum("kj,...jm->...km", self.noise_factor.to(eps.dtype), eps)
         if self.hold_first_knot:  # what noise_factor's zero row 0 gives, without a (K, K) matmul
             eps[..., 0, :] = 0.0
-        noise = eps * scale
-        knots = nominal_knots.unsqueeze(1) + noise
-        controls = self.clip(self.interpolate(knots))
-        return SampleBatch(controls=controls, knots=knots, noise=noise)
+        return eps * scale
 
     def forward(self, *args, **kwargs) -> SampleBatch:
         """Calling the module is ``sample`` (a subclass's too): ``sampler(nominal_knots, N)``."""

@@ -49,6 +49,7 @@ def test_defaults_are_the_papers_settings():
         ("mppi.assumed_delay_steps=-1", r"mppi.assumed_delay_steps=-1 must be >= 0 and below mppi.horizon H=40"),
         ("mppi.assumed_delay_steps=40", r"mppi.assumed_delay_steps=40 must be >= 0 and below mppi.horizon H=40"),
         ("mppi.delay_sampling=later", r"mppi.delay_sampling='later'; valid: \['horizon', 'after_sent'\]"),
+        ("mppi.sample_around=curve", r"mppi.sample_around='curve'; valid: \['knots', 'nominal'\]"),
         # a batch's samplers get the same checks as the run's sampler, named by their index
         ("batch_samplers=[{name: cubic, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
         ("batch_samplers=[{name: bezier, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),
@@ -57,6 +58,11 @@ def test_defaults_are_the_papers_settings():
 def test_bad_values_name_the_value_and_the_valid_range(override, match):
     with pytest.raises(ConfigError, match=match):
         compose_config([override])
+
+
+def test_sampling_around_the_nominal_trajectory_needs_the_trajectory_nominal():
+    with pytest.raises(ConfigError, match=r"mppi.sample_around='nominal' needs mppi.nominal_mode='trajectory', got 'knots'"):
+        compose_config(["mppi.sample_around=nominal", "mppi.nominal_mode=knots"])
 
 
 def test_a_delay_aware_planner_needs_the_trajectory_nominal():

@@ -5,16 +5,16 @@ from collections import deque
 import pytest
 import torch
 
-from mppi_torch.mppi import DELAY_SAMPLINGS, MPPIConfig, MPPIController
+from mppi_torch.mppi import DELAY_SAMPLINGS, SAMPLE_AROUND, MPPIConfig, MPPIController
 from mppi_torch.samplers import make_sampler
 
 
 def controller(delay=0, horizon=20, nominal_mode="trajectory", delay_sampling="horizon", name="cubic", num_knots=4,
-               num_samples=64):
+               num_samples=64, sample_around="knots", sigma=1.0):
     """CubicSpline-k4 (or `name`) MPPI for one action dimension, sigma 1, actions in [-5, 5]."""
-    sampler = make_sampler(name, horizon, [1.0], [-5.0], [5.0], num_knots=num_knots)
+    sampler = make_sampler(name, horizon, [sigma], [-5.0], [5.0], num_knots=num_knots)
     config = MPPIConfig(num_samples=num_samples, temperature=0.1, nominal_mode=nominal_mode, assumed_delay_steps=delay,
-                        delay_sampling=delay_sampling)
+                        delay_sampling=delay_sampling, sample_around=sample_around)
     return MPPIController(sampler, config)
 
 
@@ -28,10 +28,12 @@ def integrator_costs(x0, controls, gain=0.3):
     return cost
 
 
+@pytest.mark.parametrize("sample_around", SAMPLE_AROUND)
 @pytest.mark.parametrize("delay_sampling", DELAY_SAMPLINGS)
-def test_every_sample_keeps_the_pending_actions_and_the_returned_action_is_the_first_one_not_sent(delay_sampling):
+def test_every_sample_keeps_the_pending_actions_and_the_returned_action_is_the_first_one_not_sent(delay_sampling,
+                                                                                                  sample_around):
     d = 3
-    ctrl = controller(delay=d, delay_sampling=delay_sampling)
+    ctrl = controller(delay=d, delay_sampling=delay_sampling, sample_around=sample_around)
     start = torch.linspace(-1.0, 1.0, 20, dtype=torch.float64).reshape(1, 20, 1).expand(2, 20, 1)
     ctrl.reset(start, batch_size=2)
     generator = torch.Generator().manual_seed(0)
@@ -72,6 +74,29 @@ def test_planning_around_the_delay_regulates_a_delayed_integrator_better_than_ig
     assert sum(planning) < 0.5 * sum(ignoring), (planning, ignoring)
     # the d steps in which nothing it chooses can act still cost it against an undelayed plant
     assert sum(planning) > sum(undelayed)
+
+
+@pytest.mark.parametrize("delay_sampling", DELAY_SAMPLINGS)
+def test_bezier_sends_the_nominal_step_d_around_the_nominal_and_a_blend_of_sent_actions_around_its_knots(delay_sampling):
+    # a noiseless update with a parabola for nominal: around its knots the plan is re-read through the
+    # Bernstein curve, whose step d weighs actions sent already (and which reproduces only straight
+    # lines from their points); around the nominal it is the parabola
+    d, horizon = 8, 20
+    parabola = torch.linspace(0.0, 1.9, horizon, dtype=torch.float64).pow(2).reshape(1, horizon, 1)
+    sent = {}
+    for sample_around in SAMPLE_AROUND:
+        ctrl = controller(delay=d, horizon=horizon, delay_sampling=delay_sampling, name="bezier", num_samples=4,
+                          sample_around=sample_around, sigma=0.0)
+        ctrl.reset(parabola, batch_size=1)
+        sent[sample_around] = float(ctrl.update(ctrl.sample(torch.Generator().manual_seed(0)), torch.zeros(1, 4))[0, 0])
+    assert sent["nominal"] == pytest.approx(float(parabola[0, d, 0]))
+    window = horizon - (d - 1 if delay_sampling == "after_sent" else 0)  # where the curve starts and how long it runs
+    step = d - (horizon - window)
+    t = step / (window - 1)
+    knots = [float(parabola[0, horizon - window + round(i * (window - 1) / 3), 0]) for i in range(4)]
+    bernstein = [(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t**2 * (1 - t), t**3]
+    assert sent["knots"] == pytest.approx(sum(b * k for b, k in zip(bernstein, knots)))
+    assert sent["knots"] != pytest.approx(sent["nominal"], abs=1e-3)
 
 
 @pytest.mark.parametrize("name,num_knots", [("cubic", 4), ("bezier", 4), ("linear", 5), ("normal", None)])

@@ -119,17 +119,21 @@ def test_disturbed_episode_runs():
     assert result.metrics.steps_run == 25
 
 
-@pytest.mark.parametrize("delay_sampling", ["horizon", "after_sent"])
-def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_sampling):
+@pytest.mark.parametrize("delay_sampling,sample_around", [("horizon", "knots"), ("after_sent", "nominal")])
+def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_sampling, sample_around):
     from mppi_torch.app import result_row
+    from mppi_torch.config import SamplerConfig
 
     cfg = compose_config(["max_steps=12", "mppi.num_samples=4", "mppi.horizon=10", "sampler.num_knots=3",
                           "disturbance.action_delay_steps=2", "mppi.assumed_delay_steps=2", "backend.nthread=1",
-                          f"mppi.delay_sampling={delay_sampling}"])
+                          f"mppi.delay_sampling={delay_sampling}", f"mppi.sample_around={sample_around}"])
     (result,) = run_episodes(cfg, [0])
     assert result.metrics.steps_run == 12 and np.isfinite(result.trace["ctrl"]).all()
     row = result_row(cfg, cfg.sampler, 0, 1)
-    assert (row["assumed_delay_steps"], row["action_delay_steps"], row["delay_sampling"]) == (2, 2, delay_sampling)
+    assert (row["assumed_delay_steps"], row["action_delay_steps"], row["delay_sampling"], row["sample_around"]) == \
+        (2, 2, delay_sampling, sample_around)
+    # Normal's identity basis samples the same either way, so its rows pool
+    assert result_row(cfg, SamplerConfig("normal"), 0, 1)["sample_around"] == "knots"
     # without a delay assumed the setting changes nothing: the knots lie over the horizon either way
     undelayed = compose_config(["mppi.assumed_delay_steps=0", f"mppi.delay_sampling={delay_sampling}"])
     assert result_row(undelayed, undelayed.sampler, 0, 1)["delay_sampling"] == "horizon"

@@ -154,6 +154,23 @@ def test_bezier_nominal_shrinks_in_trajectory_mode_and_not_in_knots_mode():
     assert rms(knots_mode - shifted) < 0.1 * rms(traj_mode - shifted)
 
 
+def test_bezier_nominal_keeps_its_shape_when_the_noise_perturbs_the_nominal_itself():
+    # sample_around 'nominal': a noiseless update leaves the nominal as it was, then shifts it
+    sampler = make_sampler("bezier", 40, [0.0], [-10.0], [10.0], num_knots=4)
+    ctrl = MPPIController(sampler, MPPIConfig(num_samples=4, sample_around="nominal"))
+    start = sampler.interpolate(torch.tensor([[[0.0], [1.0], [-1.0], [0.0]]], dtype=torch.float64))
+    ctrl.reset(start, batch_size=1)
+    ctrl.update(ctrl.sample(torch.Generator().manual_seed(0)), torch.zeros(1, 4, dtype=torch.float64))
+    torch.testing.assert_close(ctrl.nominal_trajectory(), shift_trajectory(start))
+
+
+def test_sample_around_is_checked():
+    with pytest.raises(ValueError, match=r"unknown sample_around 'curve'; choose one of \('knots', 'nominal'\)"):
+        MPPIConfig(sample_around="curve").validate()
+    with pytest.raises(ValueError, match=r"sample_around='nominal' needs nominal_mode 'trajectory'.*got 'knots'"):
+        MPPIConfig(sample_around="nominal", nominal_mode="knots").validate()
+
+
 def test_trajectory_mode_update_is_eq3_for_unclipped_normal():
     sampler = make_sampler("normal", 6, [0.3, 0.3], [-100.0] * 2, [100.0] * 2)
     ctrl = MPPIController(sampler, MPPIConfig(num_samples=10, temperature=0.5, weighting="softmax"))

@@ -234,3 +234,27 @@ def test_a_sigma_override_of_the_wrong_shape_is_named(shape):
     sampler = make_sampler("linear", H, SIGMA, *WIDE, num_knots=10)
     with pytest.raises(ValueError, match=rf"sigma must be \(m,\) = \(12,\) or \(B, m\) = \(3, 12\); got {re.escape(str(shape))}"):
         sampler.sample(random_knots(10), 4, sigma=torch.full(shape, 0.1, dtype=torch.float64))
+
+
+@pytest.mark.parametrize("name,num_knots", [("normal", None), ("cubic", 4), ("bezier", 4), ("linear", 10)])
+def test_perturb_adds_the_same_interpolated_noise_to_the_trajectory_itself(name, num_knots):
+    sampler = make_sampler(name, H, SIGMA, *WIDE, num_knots=num_knots)
+    trajectory = torch.randn(2, H, M, generator=torch.Generator().manual_seed(1), dtype=torch.float64)
+    around = sampler.perturb(trajectory, 6, torch.Generator().manual_seed(2))
+    through_knots = sampler.sample(sampler.knots_of(trajectory), 6, torch.Generator().manual_seed(2))
+    torch.testing.assert_close(around.noise, through_knots.noise)  # one draw, two ways to use it
+    torch.testing.assert_close(around.controls, trajectory[:, None] + sampler.interpolate(around.noise))
+    # the two differ by how far the curve through the trajectory's knots is from the trajectory:
+    # nothing for Normal, everywhere off the knots for the others (a random trajectory is no curve)
+    gap = (through_knots.controls - around.controls).abs().amax()
+    reread_gap = (sampler.interpolate(sampler.knots_of(trajectory)) - trajectory).abs().amax()
+    torch.testing.assert_close(gap, reread_gap)
+    assert (float(gap) == 0.0) == (name == "normal")
+
+
+def test_perturb_clips_and_checks_the_trajectory_shape():
+    sampler = make_sampler("bezier", H, SIGMA, [-0.5] * M, [0.5] * M, num_knots=4)
+    controls = sampler.perturb(torch.zeros(1, H, M, dtype=torch.float64), 50, torch.Generator().manual_seed(0)).controls
+    assert controls.abs().max() <= 0.5
+    with pytest.raises(ValueError, match=r"the trajectory must have shape \(B, 40, 12\), got \(1, 4, 12\)"):
+        sampler.perturb(torch.zeros(1, 4, M, dtype=torch.float64), 5)

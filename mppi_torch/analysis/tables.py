@@ -76,6 +76,7 @@ DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
     "noise_correlation": SamplerConfig.noise_correlation,
     "assumed_delay_steps": MPPISettings.assumed_delay_steps,
     "delay_sampling": "horizon",  # what a delay-aware planner did before the setting existed, whatever the default
+    "sample_around": MPPISettings.sample_around,
     **{name: getattr(DisturbanceSettings, name) for name in ("push_impulse", "friction_scale", "payload_mass", "action_delay_steps")},
 }
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
@@ -235,6 +236,7 @@ EPISODE_IDENTITY = (
     "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "noise_correlation",
     "max_steps", "plant_cone", "plant_timestep", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
     "payload_mass", "action_delay_steps", "contact_solref", "assumed_delay_steps", "delay_sampling",
+    "sample_around",
 )
 
 
@@ -362,7 +364,9 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
 
 # MPPI settings that the method label does not carry: rows of one (task, method) that differ in one
 # of them are different controllers, never repeats to be pooled into one cell.
-CONTROLLER_SETTINGS: tuple[str, ...] = ("nominal_mode", "weighting", "lambda", "H", "assumed_delay_steps", "delay_sampling")
+CONTROLLER_SETTINGS: tuple[str, ...] = (
+    "nominal_mode", "weighting", "lambda", "H", "assumed_delay_steps", "delay_sampling", "sample_around",
+)
 
 
 def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
