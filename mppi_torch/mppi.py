@@ -145,8 +145,8 @@ class MPPIController:
     sample_around (trajectory mode) says what the knot noise perturbs: 'knots', the paper's
     sampler, reads the knots off the nominal and samples the curve through them, so a basis that
     does not reproduce the nominal from its knots replaces it by its own curve every iteration
-    (for Bezier a smoothed, shrunk copy; with a delay assumed, the action sent is then mostly a
-    blend of actions sent already: Bezier-cp4's step 16 of 40 puts 63 % of its weight on steps 0 and 13); 'nominal' adds the interpolated noise to the nominal itself
+    (for Bezier a smoothed, shrunk copy, exact only at the end points: at step 0, the action the
+    paper's planner sends, but not at the step d a delay-aware planner sends); 'nominal' adds the interpolated noise to the nominal itself
     (`Sampler.perturb`), so the update moves the nominal only by the weighted noise.
     """
 

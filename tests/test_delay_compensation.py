@@ -77,10 +77,10 @@ def test_planning_around_the_delay_regulates_a_delayed_integrator_better_than_ig
 
 
 @pytest.mark.parametrize("delay_sampling", DELAY_SAMPLINGS)
-def test_bezier_sends_the_nominal_step_d_around_the_nominal_and_a_blend_of_sent_actions_around_its_knots(delay_sampling):
+def test_bezier_sends_the_nominal_step_d_around_the_nominal_and_a_blend_of_its_points_around_its_knots(delay_sampling):
     # a noiseless update with a parabola for nominal: around its knots the plan is re-read through the
-    # Bernstein curve, whose step d weighs actions sent already (and which reproduces only straight
-    # lines from their points); around the nominal it is the parabola
+    # Bernstein curve through points of the parabola, which at an inner step such as d is not the
+    # parabola (it reproduces only straight lines from their points); around the nominal it is
     d, horizon = 8, 20
     parabola = torch.linspace(0.0, 1.9, horizon, dtype=torch.float64).pow(2).reshape(1, horizon, 1)
     sent = {}
