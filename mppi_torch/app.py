@@ -62,7 +62,8 @@ def sampler_label(sampler: SamplerConfig) -> str:
 RECORDED_ELSEWHERE = frozenset({
     "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "seed", "num_episodes",
     "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
-    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "mppi.delay_sampling", "mppi.sample_around", "max_steps", "task.plant_model.cone",
+    "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "mppi.delay_sampling",
+    "mppi.sample_around", "max_steps", "task.plant_model.cone",
     "task.plant_model.timestep", "disturbance.push_impulse", "disturbance.push_interval_steps",
     "disturbance.push_duration_steps", "disturbance.friction_scale", "disturbance.payload_mass",
     "disturbance.action_delay_steps", "disturbance.contact_solref", "output_dir",

@@ -146,8 +146,11 @@ class MPPIController:
     sampler, reads the knots off the nominal and samples the curve through them, so a basis that
     does not reproduce the nominal from its knots replaces it by its own curve every iteration
     (for Bezier a smoothed, shrunk copy, exact only at the end points: at step 0, the action the
-    paper's planner sends, but not at the step d a delay-aware planner sends); 'nominal' adds the interpolated noise to the nominal itself
-    (`Sampler.perturb`), so the update moves the nominal only by the weighted noise.
+    paper's planner sends, but not at the step d a delay-aware planner sends); 'nominal' adds the
+    interpolated noise to the nominal itself (`Sampler.perturb`), so the update moves the nominal
+    only by the weighted noise. Bezier-cp4 then walks flat ground in a third of the steps, and
+    walks with a 160 ms delay assumed where around its knots it stalls
+    (docs/results/cpu_sample_around/, docs/results/cpu_delay_aware/).
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:

@@ -503,7 +503,8 @@ class BezierSampler(Sampler):
     """Gaussian noise at K control points read off the nominal, Bernstein-basis reconstruction.
 
     The curve only passes through its first and last control points, so in trajectory mode the
-    nominal is not reproduced by its own control points: that is the paper's method, kept as is.
+    nominal is not reproduced by its own control points: that is the paper's method, kept as is
+    (`perturb`, MPPIConfig.sample_around='nominal', adds the noise to the nominal itself instead).
     """
 
     name = "bezier"
