@@ -197,19 +197,19 @@ class MPPIController:
         """
         self._require_reset()
         d, N = self.config.assumed_delay_steps, self.config.num_samples
-        around_nominal = self.config.sample_around == "nominal"
-        if self.window_sampler is not None:
-            window, free = self.window_sampler, self.nominal[:, d - 1:]
-            batch = window.perturb(free, N, generator, sigma) if around_nominal else \
-                window.sample(window.knots_of(free), N, generator, sigma)
-            B = batch.controls.shape[0]
-            sent = self.nominal[:, None, : d - 1].expand(B, N, d - 1, self.sampler.action_dim)
-            return SampleBatch(torch.cat([sent, batch.controls], dim=2), batch.knots, batch.noise)
-        if around_nominal:
-            batch = self.sampler.perturb(self.nominal, N, generator, sigma)
+        if self.config.nominal_mode == "knots":  # validate() keeps delays out of this mode
+            return self.sampler.sample(self.nominal, N, generator, sigma)
+        # after_sent: the window sampler draws steps d-1..H-1, from the last action sent on
+        sampler, first = self.noise_sampler, (d - 1 if self.window_sampler is not None else 0)
+        free = self.nominal[:, first:]
+        if self.config.sample_around == "nominal":
+            batch = sampler.perturb(free, N, generator, sigma)
         else:
-            knots = self.nominal if self.config.nominal_mode == "knots" else self.sampler.knots_of(self.nominal)
-            batch = self.sampler.sample(knots, N, generator, sigma)
+            batch = sampler.sample(sampler.knots_of(free), N, generator, sigma)
+        if first:
+            B = batch.controls.shape[0]
+            sent = self.nominal[:, None, :first].expand(B, N, first, self.sampler.action_dim)
+            return SampleBatch(torch.cat([sent, batch.controls], dim=2), batch.knots, batch.noise)
         if d:  # in place: the sampler's controls are a fresh tensor, and this runs every iteration
             batch.controls[:, :, :d] = self.nominal[:, None, :d]
         return batch

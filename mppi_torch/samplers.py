@@ -350,13 +350,11 @@ class Sampler(nn.Module):
             them); seeds the noise explicitly.
         Returns controls (B, N, H, m), knots and noise (B, N, K, m).
         """
-        if num_samples < 1:
-            raise ValueError(f"num_samples must be >= 1, got {num_samples}")
         if nominal_knots.ndim != 3 or nominal_knots.shape[1:] != (self.num_knots, self.action_dim):
             raise ValueError(
                 f"nominal knots must have shape (B, {self.num_knots}, {self.action_dim}), got {tuple(nominal_knots.shape)}"
             )
-        noise = self.draw_noise(nominal_knots.shape[0], num_samples, generator, sigma, nominal_knots)
+        noise = self.draw_noise(nominal_knots, num_samples, generator, sigma)
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))
         return SampleBatch(controls=controls, knots=knots, noise=noise)
@@ -382,19 +380,20 @@ class Sampler(nn.Module):
             raise ValueError(
                 f"the trajectory must have shape (B, {self.horizon}, {self.action_dim}), got {tuple(trajectory.shape)}"
             )
-        noise = self.draw_noise(trajectory.shape[0], num_samples, generator, sigma, trajectory)
+        noise = self.draw_noise(trajectory, num_samples, generator, sigma)
         controls = self.clip(trajectory.unsqueeze(1) + self.interpolate(noise))
         return SampleBatch(controls=controls, knots=self.knots_of(trajectory).unsqueeze(1) + noise, noise=noise)
 
     def draw_noise(
         self,
-        batch: int,
+        like_tensor: torch.Tensor,
         num_samples: int,
         generator: torch.Generator | Sequence[torch.Generator] | None,
         sigma: torch.Tensor | None,
-        like_tensor: torch.Tensor,
     ) -> torch.Tensor:
-        """The scaled (and, with noise_correlation, correlated) knot noise (B, N, K, m) on like_tensor's device/dtype."""
+        """The scaled (and, with noise_correlation, correlated) knot noise (B, N, K, m) for the B rows
+        of like_tensor (B, ...), on its device and dtype."""
+        batch = like_tensor.shape[0]
         if num_samples < 1:
             raise ValueError(f"num_samples must be >= 1, got {num_samples}")
         scale = self.sigma if sigma is None else torch.as_tensor(sigma)
