@@ -98,7 +98,7 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
     controls_np = controls[0]  # (N, H, m)
     run_cfg = dataclasses.replace(cfg, backend=dataclasses.replace(cfg.backend, device=device, dtype=str(dtype).split(".")[1]),
                                   mppi=dataclasses.replace(cfg.mppi, horizon=H, num_samples=N))
-    controller = MPPIController(build_sampler(run_cfg), MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting))
+    controller = MPPIController(build_sampler(run_cfg), MPPIConfig.from_settings(run_cfg.mppi))
     controller.reset(torch.tensor(model.key("home").ctrl, **like), 1)
     gen = torch.Generator(device=device).manual_seed(0)
 

@@ -63,7 +63,7 @@ def main() -> None:
     refs = tracker.references(qpos0.numpy(), H)
     cost = LocomotionCost(cfg.task.cost, 1, H)
     cost.set_reference(*(torch.as_tensor(refs[k]) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
-    controller = MPPIController(build_sampler(cfg), MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode))
+    controller = MPPIController(build_sampler(cfg), MPPIConfig.from_settings(cfg.mppi))
     controller.reset(torch.tensor(model.key("home").ctrl), 1)
     gen = torch.Generator().manual_seed(0)
 

@@ -34,7 +34,7 @@ def bench_method(method: str, N: int, H: int, device: str, repeats: int) -> dict
         overrides.append("backend=warp")  # the float32 CUDA path of the Warp backend, for its device/dtype
     cfg = compose_config(overrides)
     sampler = build_sampler(cfg)
-    controller = MPPIController(sampler, MPPIConfig(N, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode))
+    controller = MPPIController(sampler, MPPIConfig.from_settings(cfg.mppi))
     like = {"device": sampler.sigma.device, "dtype": sampler.sigma.dtype}
     controller.reset(0.5 * (sampler.u_min + sampler.u_max), 1)  # mid-range: clipping as rare as it gets
     gen = torch.Generator(device=device).manual_seed(0)

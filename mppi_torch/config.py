@@ -247,23 +247,17 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
-    from .mppi import DELAY_SAMPLINGS, NOMINAL_MODES, SAMPLE_AROUND, WEIGHTINGS
+    from .mppi import MPPIConfig
 
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi
-    _check(m.num_samples >= 1, f"mppi.num_samples N={m.num_samples} must be >= 1")
+    try:
+        MPPIConfig.from_settings(m).validate(prefix="mppi.")
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     _check(m.horizon >= 2, f"mppi.horizon H={m.horizon} must be >= 2")
-    _check(0 < m.temperature < math.inf, f"mppi.temperature lambda={m.temperature} must be a finite number > 0")
-    _check(m.weighting in WEIGHTINGS, f"mppi.weighting={m.weighting!r}; valid: {list(WEIGHTINGS)}")
-    _check(m.nominal_mode in NOMINAL_MODES, f"mppi.nominal_mode={m.nominal_mode!r}; valid: {list(NOMINAL_MODES)}")
-    _check(0 <= m.assumed_delay_steps < m.horizon,
+    _check(m.assumed_delay_steps < m.horizon,
            f"mppi.assumed_delay_steps={m.assumed_delay_steps} must be >= 0 and below mppi.horizon H={m.horizon}")
-    _check(m.assumed_delay_steps == 0 or m.nominal_mode == "trajectory",
-           f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs mppi.nominal_mode='trajectory', got {m.nominal_mode!r}")
-    _check(m.delay_sampling in DELAY_SAMPLINGS, f"mppi.delay_sampling={m.delay_sampling!r}; valid: {list(DELAY_SAMPLINGS)}")
-    _check(m.sample_around in SAMPLE_AROUND, f"mppi.sample_around={m.sample_around!r}; valid: {list(SAMPLE_AROUND)}")
-    _check(m.sample_around == "knots" or m.nominal_mode == "trajectory",
-           f"mppi.sample_around={m.sample_around!r} needs mppi.nominal_mode='trajectory', got {m.nominal_mode!r}")
 
     s = cfg.sampler
     _check_sampler("sampler", s, m.horizon)

@@ -72,8 +72,7 @@ class _ControllerGroup:
 
 
 def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: dict) -> list[_ControllerGroup]:
-    mppi = MPPIConfig(cfg.mppi.num_samples, cfg.mppi.temperature, cfg.mppi.weighting, cfg.mppi.nominal_mode,
-                      cfg.mppi.assumed_delay_steps, cfg.mppi.delay_sampling, cfg.mppi.sample_around)
+    mppi = MPPIConfig.from_settings(cfg.mppi)
     by_sampler: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
         sc = ep.sampler or cfg.sampler

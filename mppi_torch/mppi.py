@@ -7,7 +7,7 @@ Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Sequence
 
 import torch
@@ -27,9 +27,9 @@ DELAY_SAMPLINGS = ("horizon", "after_sent")
 SAMPLE_AROUND = ("knots", "nominal")
 
 
-def _check_temperature(temperature: float) -> None:
+def _check_temperature(temperature: float, prefix: str = "") -> None:
     if not 0 < temperature < math.inf:
-        raise ValueError(f"temperature lambda must be a finite number > 0, got {temperature}")
+        raise ValueError(f"{prefix}temperature lambda={temperature} must be a finite number > 0")
 
 
 def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "softmax") -> torch.Tensor:
@@ -83,30 +83,29 @@ class MPPIConfig:
     delay_sampling: str = "horizon"  # one of DELAY_SAMPLINGS; read only when assumed_delay_steps > 0
     sample_around: str = "knots"  # one of SAMPLE_AROUND; 'nominal' needs nominal_mode 'trajectory'
 
-    def validate(self) -> None:
+    @classmethod
+    def from_settings(cls, settings) -> "MPPIConfig":
+        """The controller's part of a run's `mppi` settings (config.MPPISettings: the same names, plus H)."""
+        return cls(**{f.name: getattr(settings, f.name) for f in fields(cls)})
+
+    def validate(self, prefix: str = "") -> None:
+        """Raise ValueError naming the bad value and the valid choices; prefix names the settings
+        in the message as the caller knows them (``mppi.`` for a run's config)."""
+        p = prefix
         if not is_integer(self.num_samples) or self.num_samples < 1:
-            raise ValueError(f"num_samples N must be an integer >= 1, got {self.num_samples}")
-        _check_temperature(self.temperature)
-        if self.weighting not in WEIGHTINGS:
-            raise ValueError(f"unknown weighting {self.weighting!r}; choose one of {WEIGHTINGS}")
-        if self.nominal_mode not in NOMINAL_MODES:
-            raise ValueError(f"unknown nominal_mode {self.nominal_mode!r}; choose one of {NOMINAL_MODES}")
+            raise ValueError(f"{p}num_samples N={self.num_samples} must be an integer >= 1")
+        _check_temperature(self.temperature, p)
+        for name, valid in (("weighting", WEIGHTINGS), ("nominal_mode", NOMINAL_MODES),
+                            ("delay_sampling", DELAY_SAMPLINGS), ("sample_around", SAMPLE_AROUND)):
+            if getattr(self, name) not in valid:
+                raise ValueError(f"{p}{name}={getattr(self, name)!r}; valid: {list(valid)}")
         if not is_integer(self.assumed_delay_steps) or self.assumed_delay_steps < 0:
-            raise ValueError(f"assumed_delay_steps must be an integer >= 0, got {self.assumed_delay_steps}")
-        if self.assumed_delay_steps and self.nominal_mode != "trajectory":
-            raise ValueError(
-                f"assumed_delay_steps={self.assumed_delay_steps} needs nominal_mode 'trajectory' (the committed actions "
-                f"are steps of the nominal trajectory), got {self.nominal_mode!r}"
-            )
-        if self.delay_sampling not in DELAY_SAMPLINGS:
-            raise ValueError(f"unknown delay_sampling {self.delay_sampling!r}; choose one of {DELAY_SAMPLINGS}")
-        if self.sample_around not in SAMPLE_AROUND:
-            raise ValueError(f"unknown sample_around {self.sample_around!r}; choose one of {SAMPLE_AROUND}")
-        if self.sample_around == "nominal" and self.nominal_mode != "trajectory":
-            raise ValueError(
-                f"sample_around='nominal' needs nominal_mode 'trajectory' (in knot space the nominal is its knots), "
-                f"got {self.nominal_mode!r}"
-            )
+            raise ValueError(f"{p}assumed_delay_steps={self.assumed_delay_steps} must be an integer >= 0")
+        # the committed actions are steps of the nominal trajectory, and in knot space the nominal is its knots
+        for name, off in (("assumed_delay_steps", 0), ("sample_around", "knots")):
+            value = getattr(self, name)
+            if value != off and self.nominal_mode != "trajectory":
+                raise ValueError(f"{p}{name}={value!r} needs {p}nominal_mode='trajectory', got {self.nominal_mode!r}")
 
 
 class MPPIController:

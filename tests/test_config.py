@@ -38,7 +38,7 @@ def test_defaults_are_the_papers_settings():
     [
         ("sampler.num_knots=1", r"sampler.num_knots K=1 must satisfy 2 <= K <= H=40"),
         ("sampler.num_knots=41", r"K=41 must satisfy 2 <= K <= H=40"),
-        ("mppi.num_samples=0", r"mppi.num_samples N=0 must be >= 1"),
+        ("mppi.num_samples=0", r"mppi.num_samples N=0 must be an integer >= 1"),
         ("mppi.temperature=0", r"temperature lambda=0.0 must be a finite number > 0"),
         ("mppi.temperature=inf", r"temperature lambda=inf must be a finite number > 0"),
         ("task.noise_sigma.walk_fast=[-0.1,0.1,0.1]", r"sigma must be >= 0"),
@@ -46,7 +46,7 @@ def test_defaults_are_the_papers_settings():
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
         ("task.planner_model.solver=pgs", r"solver='pgs'; valid: \['newton', 'cg'\]"),
         ("sampler.noise_correlation=-2", r"sampler.noise_correlation=-2.0 must be a finite length >= 0"),
-        ("mppi.assumed_delay_steps=-1", r"mppi.assumed_delay_steps=-1 must be >= 0 and below mppi.horizon H=40"),
+        ("mppi.assumed_delay_steps=-1", r"mppi.assumed_delay_steps=-1 must be an integer >= 0"),
         ("mppi.assumed_delay_steps=40", r"mppi.assumed_delay_steps=40 must be >= 0 and below mppi.horizon H=40"),
         ("mppi.delay_sampling=later", r"mppi.delay_sampling='later'; valid: \['horizon', 'after_sent'\]"),
         ("mppi.sample_around=curve", r"mppi.sample_around='curve'; valid: \['knots', 'nominal'\]"),
@@ -110,7 +110,7 @@ def run_cli(*args, cwd):
         (["sampler.sigma=-1"], "sigma is set by task.noise_sigma.<gait>"),
         (["sampler=bezier", "method=cubic_k8"], "method=cubic_k8 sets the sampler and would override sampler=bezier"),
         (["sampler.num_knots=50"], "K=50 must satisfy 2 <= K <= H=40"),
-        (["mppi.num_samples=-3"], "N=-3 must be >= 1"),
+        (["mppi.num_samples=-3"], "N=-3 must be an integer >= 1"),
     ],
 )
 def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
@@ -134,3 +134,11 @@ def test_known_keys_groups_and_hydra_syntax_pass_the_key_check(override):
 
 def test_config_error_is_a_value_error():
     assert issubclass(ConfigError, ValueError)
+
+
+def test_the_controller_settings_come_from_the_run_config_by_name():
+    from mppi_torch.mppi import MPPIConfig
+
+    cfg = compose_config(["mppi.num_samples=12", "mppi.weighting=softmax", "mppi.sample_around=nominal",
+                          "mppi.assumed_delay_steps=3", "mppi.delay_sampling=after_sent", "mppi.temperature=0.5"])
+    assert MPPIConfig.from_settings(cfg.mppi) == MPPIConfig(12, 0.5, "softmax", "trajectory", 3, "after_sent", "nominal")

@@ -131,11 +131,11 @@ def test_after_sent_draws_its_knots_over_the_steps_from_the_last_action_sent_on(
     "kwargs,match",
     [
         ({"delay": 20}, r"assumed_delay_steps=20 must be below the horizon H=20"),
-        ({"delay": 2, "delay_sampling": "after"}, r"unknown delay_sampling 'after'; choose one of \('horizon', 'after_sent'\)"),
+        ({"delay": 2, "delay_sampling": "after"}, r"delay_sampling='after'; valid: \['horizon', 'after_sent'\]"),
         ({"delay": 18, "delay_sampling": "after_sent"},
          r"delay_sampling='after_sent' with assumed_delay_steps=18 leaves the 3 steps .* CubicSpline-k4's knots"),
-        ({"delay": -1}, r"assumed_delay_steps must be an integer >= 0, got -1"),
-        ({"delay": 2, "nominal_mode": "knots"}, r"assumed_delay_steps=2 needs nominal_mode 'trajectory'.*got 'knots'"),
+        ({"delay": -1}, r"assumed_delay_steps=-1 must be an integer >= 0"),
+        ({"delay": 2, "nominal_mode": "knots"}, r"assumed_delay_steps=2 needs nominal_mode='trajectory', got 'knots'"),
     ],
 )
 def test_bad_delays_are_rejected_with_the_value(kwargs, match):

@@ -49,7 +49,7 @@ def test_bad_weighting_and_temperature_rejected():
         mppi_weights(torch.zeros(1, 2), 1.0, "boltzmann")
     with pytest.raises(ValueError, match="lambda"):
         mppi_weights(torch.zeros(1, 2), -1.0)
-    with pytest.raises(ValueError, match="lambda must be a finite number > 0, got inf"):
+    with pytest.raises(ValueError, match="lambda=inf must be a finite number > 0"):
         mppi_weights(torch.zeros(1, 2), float("inf"))
 
 
@@ -165,9 +165,9 @@ def test_bezier_nominal_keeps_its_shape_when_the_noise_perturbs_the_nominal_itse
 
 
 def test_sample_around_is_checked():
-    with pytest.raises(ValueError, match=r"unknown sample_around 'curve'; choose one of \('knots', 'nominal'\)"):
+    with pytest.raises(ValueError, match=r"sample_around='curve'; valid: \['knots', 'nominal'\]"):
         MPPIConfig(sample_around="curve").validate()
-    with pytest.raises(ValueError, match=r"sample_around='nominal' needs nominal_mode 'trajectory'.*got 'knots'"):
+    with pytest.raises(ValueError, match=r"sample_around='nominal' needs nominal_mode='trajectory', got 'knots'"):
         MPPIConfig(sample_around="nominal", nominal_mode="knots").validate()
 
 
