@@ -29,28 +29,43 @@ def method_label(name: str, qualifiers: Sequence[str] = ()) -> str:
     return f"{name} ({', '.join(qualifiers)})" if qualifiers else name
 
 
-_QUALIFIED = re.compile(r"^(?P<name>.*?) \((?P<qualifiers>[^()]*)\)(?P<suffix>.*)$")
+_QUALIFIED = re.compile(r"^(?P<name>.*?) \((?P<qualifiers>[^()]*)\)$")
+
+
+def _parts(label: str) -> tuple[str, list[str], str]:
+    """(name, qualifiers, variant) of ``name (q1, q2) [variant]``; the variant keeps its leading space."""
+    head, bracket, variant = label.partition(" [")
+    match = _QUALIFIED.match(head)
+    if match is None:
+        return head, [], bracket + variant
+    return match["name"], match["qualifiers"].split(", "), bracket + variant
 
 
 def with_qualifiers(label: str, qualifiers: Sequence[str]) -> str:
-    """``label`` with ``qualifiers`` added after those it has, so a label keeps one pair of parentheses.
+    """``label`` with ``qualifiers`` added after those it has, so a label keeps one pair of parentheses
+    (before its variant in brackets, if any).
 
-    ``with_qualifiers("Normal (matched)", ["nominal_mode=knots"])`` -> ``"Normal (matched, nominal_mode=knots)"``.
+    ``with_qualifiers("Normal (matched)", ["nominal_mode=knots"])`` -> ``"Normal (matched, nominal_mode=knots)"``;
+    a qualifier the label has already is not added again.
     """
-    match = _QUALIFIED.match(label)
-    if match is None:
-        return method_label(label, qualifiers)
-    return method_label(match["name"], match["qualifiers"].split(", ") + list(qualifiers)) + match["suffix"]
+    name, have, variant = _parts(label)
+    return method_label(name, have + [q for q in dict.fromkeys(qualifiers) if q not in have]) + variant
+
+
+def method_name(label: str) -> str:
+    """The method's own name, without qualifiers or a variant in brackets.
+
+    ``"Bezier-cp4 (matched) [task.noise_sigma.walk=[0.12]]"`` -> ``"Bezier-cp4"``.
+    """
+    return _parts(label)[0]
 
 
 def without_qualifier(label: str, key: str) -> str:
-    """``label`` without its ``key=...`` qualifier; any suffix after the parentheses stays.
+    """``label`` without its ``key=...`` qualifier; the variant in brackets stays.
 
     ``"Normal (matched, noise_correlation=13) [dt 0.005]"`` -> ``"Normal (matched) [dt 0.005]"``;
     a label without that qualifier comes back unchanged.
     """
-    match = _QUALIFIED.match(label)
-    if match is None:
-        return label
-    kept = [q for q in match["qualifiers"].split(", ") if not q.startswith(f"{key}=")]
-    return method_label(match["name"], kept) + match["suffix"]
+    name, have, variant = _parts(label)
+    kept = [q for q in have if not q.startswith(f"{key}=")]
+    return label if kept == have else method_label(name, kept) + variant

@@ -246,6 +246,18 @@ def test_summarize_keeps_rows_of_other_controller_settings_apart():
     assert label_setting_variants(labelled).equals(labelled)  # idempotent
 
 
+def test_a_qualified_method_names_the_settings_it_differs_in_from_the_methods_other_rows():
+    # a matched-noise run around the nominal beside paper-noise runs of both samplings
+    df = pd.DataFrame([row(method="Bezier-cp4", sample_around="knots"), row(method="Bezier-cp4", sample_around="nominal", seed=1),
+                       row(method="Bezier-cp4 (matched)", sample_around="nominal", seed=2),
+                       row(method="Bezier-cp4 [task.noise_sigma.walk=[0.1]]", sample_around="nominal", seed=3)])
+    labelled = label_setting_variants(df)
+    assert list(labelled["method"]) == ["Bezier-cp4 (sample_around=knots)", "Bezier-cp4 (sample_around=nominal)",
+                                        "Bezier-cp4 (matched, sample_around=nominal)",
+                                        "Bezier-cp4 (sample_around=nominal) [task.noise_sigma.walk=[0.1]]"]
+    assert label_setting_variants(labelled).equals(labelled)
+
+
 def test_summarize_explicit_cap_and_population_std():
     s = summarize(_hand_df(), cap=3000, n_boot=50, ddof=0).set_index(["task", "method"])
     cs = s.loc[("stairs", "CubicSpline-k4")]

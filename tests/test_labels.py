@@ -1,6 +1,6 @@
 import pytest
 
-from mppi_torch.labels import method_label, qualifier, with_qualifiers, without_qualifier
+from mppi_torch.labels import method_label, method_name, qualifier, with_qualifiers, without_qualifier
 
 
 @pytest.mark.parametrize("others", [[], ["matched"], ["matched", "weighting=softmax"]])
@@ -25,3 +25,14 @@ def test_with_qualifiers_adds_to_the_qualifiers_a_label_has():
     assert with_qualifiers("Normal (matched)", ["nominal_mode=knots"]) == "Normal (matched, nominal_mode=knots)"
     assert with_qualifiers("Normal (matched) [dt 0.005]", ["a=1", "b=2"]) == "Normal (matched, a=1, b=2) [dt 0.005]"
     assert with_qualifiers("CubicSpline-k4", []) == "CubicSpline-k4"
+
+
+def test_with_qualifiers_does_not_repeat_a_qualifier():
+    assert with_qualifiers("Normal (matched, a=1)", ["a=1", "b=2"]) == "Normal (matched, a=1, b=2)"
+    assert with_qualifiers("Normal", ["a=1", "a=1"]) == "Normal (a=1)"
+
+
+@pytest.mark.parametrize("label", ["Bezier-cp4", "Bezier-cp4 (matched)", "Bezier-cp4 (matched, a=1) [x=[0.1, 0.2]]",
+                                   "Bezier-cp4 [task.noise_sigma.walk=[0.12,0.2,0.2]]"])
+def test_method_name_drops_qualifiers_and_variants(label):
+    assert method_name(label) == "Bezier-cp4"

@@ -49,7 +49,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 import numpy as np
 
 from ..config import DisturbanceSettings, MPPISettings, SamplerConfig
-from ..labels import qualifier, with_qualifiers
+from ..labels import method_name, qualifier, with_qualifiers
 
 if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
     import pandas as pd
@@ -370,17 +370,19 @@ CONTROLLER_SETTINGS: tuple[str, ...] = (
 
 
 def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
-    """A copy whose ``method`` names the controller settings that vary within a (task, method).
+    """A copy whose ``method`` names the controller settings that vary within a task's rows of one method.
 
     E.g. a sweep of ``mppi.nominal_mode=trajectory,knots`` gives ``"Bezier-cp4 (nominal_mode=knots)"``
-    and ``"Bezier-cp4 (nominal_mode=trajectory)"``; a setting that one (task, method) keeps fixed
-    leaves its label alone. Idempotent.
+    and ``"Bezier-cp4 (nominal_mode=trajectory)"``; a setting that a task's rows of the method keep fixed
+    leaves its label alone. The rows of a method are those of its name with any qualifiers and
+    variants (`labels.method_name`), so ``"Bezier-cp4 (matched)"`` beside ``"Bezier-cp4"`` says the
+    settings it differs in as well. Idempotent.
     """
     out = df.copy()
     if out.empty or "method" not in out:
         return out
     present = [c for c in CONTROLLER_SETTINGS if c in out.columns]
-    for _, group in out.groupby(["task", "method"], sort=False):
+    for _, group in out.groupby([out["task"], out["method"].map(method_name)], sort=False):
         varying = [c for c in present if group[c].nunique(dropna=False) > 1]
         if not varying:
             continue
