@@ -333,13 +333,13 @@ def _group_rng(seed: int, task: str, method: str) -> np.random.Generator:
 def ordered(names: Iterable[str], preferred: Sequence[str]) -> list[str]:
     """Unique names in ``preferred``'s order, then the others sorted.
 
-    A name with a qualifier, e.g. ``"CubicSpline-k4 (matched)"``, sorts right after its base name,
-    so a sweep of the matched-noise mode lists methods in the paper's order too. Numbers in names
-    sort by value ("noise_correlation=6.5" before "=13").
+    A name with a qualifier or a variant, e.g. ``"CubicSpline-k4 (matched)"``, sorts right after its
+    base name (`labels.method_name`), so a sweep of the matched-noise mode lists methods in the
+    paper's order too. Numbers in names sort by value ("noise_correlation=6.5" before "=13").
     """
     rank = {name: i for i, name in enumerate(preferred)}
     unique = list(dict.fromkeys(names))
-    return sorted(unique, key=lambda n: (rank.get(n.split(" (")[0], len(rank)), _natural_key(n)))
+    return sorted(unique, key=lambda n: (rank.get(method_name(n), len(rank)), _natural_key(n)))
 
 
 def _natural_key(name: str) -> tuple:
