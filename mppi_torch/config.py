@@ -101,6 +101,12 @@ class TaskConfig:
     planner_model: ModelConfig = field(default_factory=lambda: ModelConfig(contact_override=True))
     plant_model: ModelConfig = field(default_factory=lambda: ModelConfig(cone="elliptic"))
 
+    @property
+    def control_period(self) -> float:
+        """Seconds per control step -- one MPPI iteration, one row of a trace: the planner's
+        timestep. A finer plant takes several physics steps in each (validate_run_config)."""
+        return self.planner_model.timestep
+
 
 @dataclass
 class SamplerConfig:

@@ -98,7 +98,7 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
     """
     planner = build_model(cfg.task.scene, cfg.task.planner_model)
     plant_model = build_plant_model(cfg)
-    substeps = round(cfg.task.planner_model.timestep / cfg.task.plant_model.timestep)
+    substeps = round(cfg.task.control_period / cfg.task.plant_model.timestep)
     if cfg.backend.name == "cpu":
         from .sim.mujoco_cpu import CpuPlant, CpuRolloutBackend
 
@@ -111,7 +111,7 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
         plant = WarpPlant(plant_model, batch_size, cfg.task.start_keyframe, substeps=substeps)
     dist = _disturbance(cfg)
     if not dist.is_null():
-        plant = DisturbedPlant(plant, dist, seeds if seeds is not None else range(batch_size), cfg.task.planner_model.timestep)
+        plant = DisturbedPlant(plant, dist, seeds if seeds is not None else range(batch_size), cfg.task.control_period)
     return backend, plant
 
 
@@ -310,7 +310,7 @@ def run_episodes(
             success, "none" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
             _steady(ep_trace["iter_ms"], ep_trace["timing_warmup"]), ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
-        metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.plant_model.timestep))
+        metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.control_period))
         results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))
     return results
 

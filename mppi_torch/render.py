@@ -22,7 +22,7 @@ import json
 import os
 import subprocess
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Iterator, Sequence
 
@@ -30,6 +30,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     import mujoco
+    from matplotlib.figure import Figure
 
     from .config import RunConfig
 
@@ -357,7 +358,7 @@ def render_episode(
     if qpos.shape[0] == 0:
         raise RunDirError(f"trace {trace_path} has no steps")
     target = _video_path(Path(out) if out is not None else run_dir / f"{name}.mp4", mp4_available())
-    rate = fps if fps is not None else 1.0 / (cfg.task.plant_model.timestep * stride)
+    rate = fps if fps is not None else 1.0 / (cfg.task.control_period * stride)
     if not rate > 0:
         raise ValueError(f"fps must be > 0, got {fps!r}")
     gl_context_class()  # before build_model imports mujoco, which reads MUJOCO_GL at import
@@ -394,6 +395,12 @@ class EpisodeCurve:
     x: np.ndarray  # (T,) forward position of the trunk (m)
     z: np.ndarray  # (T,) base height (m)
 
+    @classmethod
+    def from_trace(cls, label: str, trace: dict[str, np.ndarray], dt: float) -> "EpisodeCurve":
+        """From an episode's trace (its qpos (T, nq)); row t is the state after step t, at (t + 1) dt."""
+        qpos = trace["qpos"]
+        return cls(label, dt * np.arange(1, qpos.shape[0] + 1), qpos[:, 0], qpos[:, 2])
+
 
 def _result_labels(run_dir: Path) -> dict[str, str]:
     """Trace name -> '<method> seed<S>' from results.json (empty when the run has none)."""
@@ -411,14 +418,9 @@ def episode_curves(run_dir: str | os.PathLike) -> list[EpisodeCurve]:
     """One curve per trace of a run directory; time of row t is (t + 1) dt (the state after step t)."""
     run_dir = Path(run_dir)
     traces = find_traces(run_dir)
-    dt = load_run_config(run_dir).task.plant_model.timestep
+    dt = load_run_config(run_dir).task.control_period
     labels = _result_labels(run_dir)
-    curves = []
-    for name, path in traces.items():
-        qpos = load_trace(path)["qpos"]
-        time_s = dt * np.arange(1, qpos.shape[0] + 1)
-        curves.append(EpisodeCurve(labels.get(name, name), time_s, qpos[:, 0], qpos[:, 2]))
-    return curves
+    return [EpisodeCurve.from_trace(labels.get(name, name), load_trace(path), dt) for name, path in traces.items()]
 
 
 def trajectory_plot(run_dirs: str | os.PathLike | Sequence[str | os.PathLike], out: str | os.PathLike) -> Path:
@@ -427,9 +429,6 @@ def trajectory_plot(run_dirs: str | os.PathLike | Sequence[str | os.PathLike], o
     Labels are '<method> seed<S>' from results.json; a label that two run directories share gets
     the directory name appended. Returns the path written.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     dirs = [Path(run_dirs)] if isinstance(run_dirs, (str, os.PathLike)) else [Path(d) for d in run_dirs]
     if not dirs:
         raise RunDirError("trajectory_plot needs at least one run directory")
@@ -438,26 +437,36 @@ def trajectory_plot(run_dirs: str | os.PathLike | Sequence[str | os.PathLike], o
     for _, curves in per_dir:
         for c in curves:
             counts[c.label] = counts.get(c.label, 0) + 1
+    unique = [c if counts[c.label] == 1 else replace(c, label=f"{c.label} ({d.name})")
+              for d, curves in per_dir for c in curves]
+    out = Path(out)
+    if out.suffix.lower() != ".png":
+        raise RunDirError(f"plot file {str(out)!r} must end in .png")
+    fig = trajectory_figure(unique)
+    from .io import atomic_write
+
+    return atomic_write(out, lambda tmp: fig.savefig(tmp, format="png"))
+
+
+def trajectory_figure(curves: Sequence[EpisodeCurve]) -> "Figure":
+    """Base height and forward position x over time, one line per curve (for a notebook, or
+    `trajectory_plot` to save)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(8, 5), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)  # Agg for this figure only; the user's pyplot backend is untouched
     ax_x, ax_z = fig.subplots(2, 1, sharex=True)
-    for d, curves in per_dir:
-        for c in curves:
-            label = c.label if counts[c.label] == 1 else f"{c.label} ({d.name})"
-            ax_x.plot(c.time_s, c.x, label=label, linewidth=1.2)
-            ax_z.plot(c.time_s, c.z, label=label, linewidth=1.2)
+    for c in curves:
+        ax_x.plot(c.time_s, c.x, label=c.label, linewidth=1.2)
+        ax_z.plot(c.time_s, c.z, label=c.label, linewidth=1.2)
     ax_x.set_ylabel("forward position x (m)")
     ax_z.set_ylabel("base height z (m)")
     ax_z.set_xlabel("time (s)")
     for ax in (ax_x, ax_z):
         ax.grid(True, alpha=0.3)
     ax_x.legend(fontsize="small", loc="best")
-    out = Path(out)
-    if out.suffix.lower() != ".png":
-        raise RunDirError(f"plot file {str(out)!r} must end in .png")
-    from .io import atomic_write
-
-    return atomic_write(out, lambda tmp: fig.savefig(tmp, format="png"))
+    return fig
 
 
 # --- CLI ------------------------------------------------------------------------------------

@@ -104,6 +104,23 @@ def test_finer_plant_timestep_substeps_each_control_step():
         backend.close()
 
 
+def test_a_finer_plant_timestep_keeps_the_control_period_in_jerk_and_time():
+    """Trace rows are control steps (10 ms) however many physics steps the plant takes in each: jerk
+    is the third difference over the control period cubed, and an episode's curve runs in it."""
+    from mppi_torch.metrics import jerk_rms
+    from mppi_torch.render import EpisodeCurve
+
+    cfg = compose_config(["task.plant_model.timestep=0.0025", "max_steps=8", "mppi.num_samples=4", "mppi.horizon=8",
+                          "sampler.num_knots=3", "backend.nthread=1"])
+    assert cfg.task.control_period == 0.01
+    (result,) = run_episodes(cfg, [0])
+    ctrl = result.trace["ctrl"]
+    assert result.metrics.jerk_rms > 0
+    assert result.metrics.jerk_rms == pytest.approx(jerk_rms(ctrl, 0.01))
+    curve = EpisodeCurve.from_trace("k3", result.trace, cfg.task.control_period)
+    assert curve.time_s[-1] == pytest.approx(0.08) and curve.x.shape == (8,)
+
+
 def test_timestep_that_does_not_divide_the_control_period_is_rejected():
     from mppi_torch.config import ConfigError
 
