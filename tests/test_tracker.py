@@ -82,3 +82,17 @@ def test_nonfinite_state_counts_as_fallen_not_crash():
     q[0, 2] = np.nan
     tracker.after_step(q, 0, ACTIVE)
     assert tracker.fallen[0] and not tracker.success[0]
+
+
+def test_gait_references_are_sampled_at_the_control_period():
+    """One table row per control step: a 20 ms planner steps through the gait twice as fast per row."""
+    from dataclasses import replace
+
+    from mppi_torch.config import ModelConfig
+
+    fine = WaypointTracker(make_task(), 1)
+    coarse_task = replace(make_task(), planner_model=ModelConfig(contact_override=True, timestep=0.02))
+    coarse = WaypointTracker(coarse_task, 1)
+    walk = fine.gait_names.index("walk_fast")
+    assert fine.gaits[walk].period_steps == 50 and coarse.gaits[walk].period_steps == 25
+    np.testing.assert_allclose(coarse.gaits[walk].table[:, :12], fine.gaits[walk].table[::2, :12], atol=1e-12)

@@ -16,7 +16,7 @@ import torch
 
 from ..checkpoint import require_shape
 from ..config import TaskConfig
-from ..gait import GaitReference, get_gait, make_gait_table
+from ..gait import GaitReference, get_gait
 
 
 def heading_quaternion(direction: np.ndarray, with_pitch: bool) -> np.ndarray:
@@ -36,7 +36,7 @@ def tilt_cosine(quat: np.ndarray) -> np.ndarray:
 class WaypointTracker:
     """Task state of B episodes; all arrays are numpy on the host (a few numbers per episode)."""
 
-    def __init__(self, task: TaskConfig, batch_size: int, dt: float = 0.01) -> None:
+    def __init__(self, task: TaskConfig, batch_size: int) -> None:
         self.task = task
         self.batch_size = batch_size
         self.positions = np.array([list(w.position) for w in task.waypoints], dtype=np.float64)
@@ -45,7 +45,8 @@ class WaypointTracker:
         self.threshold = np.array([float(w.threshold) for w in task.waypoints])
         self.gait_names = sorted({w.gait for w in task.waypoints})
         self.gait_of_waypoint = np.array([self.gait_names.index(w.gait) for w in task.waypoints])
-        self.gaits = [GaitReference(make_gait_table(get_gait(name))) for name in self.gait_names]
+        # one table row per control step: the phase counters advance once per step
+        self.gaits = [GaitReference.from_params(get_gait(name, {"dt": task.control_period})) for name in self.gait_names]
         self.sigma_of_gait = np.stack([np.resize(np.asarray(task.noise_sigma[g], dtype=np.float64), 12) for g in self.gait_names])
         self.cos_fall = math.cos(math.radians(task.fall_tilt_deg))
         self.reset()
