@@ -120,6 +120,7 @@ sampler:
   num_knots: 8
   boundary: not-a-knot
   noise_mode: paper
+  noise_correlation: 0.0
 backend:
   name: cpu
   nthread: 1
@@ -131,6 +132,9 @@ mppi:
   temperature: 0.1
   weighting: minmax
   nominal_mode: trajectory
+  assumed_delay_steps: 0
+  delay_sampling: horizon
+  sample_around: knots
 disturbance:
   push_impulse: 0.0
   push_interval_steps: 200
