@@ -125,6 +125,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "max_steps": cfg.max_steps,
         "plant_cone": cfg.task.plant_model.cone,
         "plant_timestep": cfg.task.plant_model.timestep,
+        "control_period": cfg.task.control_period,
         "push_impulse": cfg.disturbance.push_impulse,
         "push_interval_steps": cfg.disturbance.push_interval_steps,
         "push_duration_steps": cfg.disturbance.push_duration_steps,

@@ -5,8 +5,8 @@ import pandas as pd
 import pytest
 
 from mppi_torch.analysis.axes import (
-    axis_plot, dodged, format_axis_table, format_smoothness_table, reference_methods, smoothness_plot,
-    smoothness_summary, summarize_axis, swept_axes,
+    axis_plot, dodged, format_axis_table, format_smoothness_table, real_time_budget_ms, reference_methods,
+    smoothness_plot, smoothness_summary, summarize_axis, swept_axes,
 )
 
 
@@ -59,6 +59,16 @@ def test_axis_and_smoothness_plots_are_written(tmp_path):
     paths += smoothness_plot(smoothness_summary(frame(), n_boot=100), tmp_path)
     assert sorted(p.name for p in paths) == ["stairs_N.png", "stairs_N.svg", "stairs_smoothness.png", "stairs_smoothness.svg"]
     assert all(p.stat().st_size > 5000 for p in paths if p.suffix == ".png")
+
+
+def test_the_real_time_budget_is_the_episodes_control_period(tmp_path):
+    assert real_time_budget_ms(frame()) == 10.0  # rows from before the column ran at 10 ms
+    assert real_time_budget_ms(frame().assign(control_period=0.02)) == 20.0
+    mixed = pd.concat([frame().assign(control_period=0.01), frame().assign(control_period=0.02)])
+    assert real_time_budget_ms(mixed) is None
+    # no line for mixed periods; the figure is still drawn
+    paths = axis_plot(summarize_axis(frame(), "N", n_boot=100), "N", tmp_path, formats=("png",), budget_ms=None)
+    assert paths[0].stat().st_size > 5000
 
 
 def test_dodged_points_stay_nearer_their_own_value_than_any_other():

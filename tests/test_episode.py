@@ -64,6 +64,7 @@ def test_mppi_run_writes_results_config_and_trace(tmp_path):
     table = pd.read_csv(out / "results.csv")
     assert len(rows) == 1 and len(table) == 1
     assert table.loc[0, "method"] == "CubicSpline-k3" and table.loc[0, "steps_run"] == 10
+    assert rows[0]["control_period"] == 0.01 and rows[0]["plant_timestep"] == 0.01
     assert not table.isna().any().any(), "no NaN in a results table"
     assert "num_samples: 6" in (out / "config.yaml").read_text()
     trace = np.load(out / "trace_seed0.npz")

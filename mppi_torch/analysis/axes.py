@@ -42,7 +42,14 @@ SMOOTHNESS = {
     "torque_peak": "torque peak (N m)",
     "foot_slip": "foot slip (m)",
 }
-REAL_TIME_BUDGET_MS = 10.0  # one MPPI iteration per control step at 100 Hz
+DEFAULT_CONTROL_PERIOD_S = 0.01  # 100 Hz: the paper's, and every committed run's
+
+
+def real_time_budget_ms(episodes: "pd.DataFrame") -> float | None:
+    """One MPPI iteration per control step: the episodes' control period in ms, or None when they
+    mix periods (no one budget line fits them). Rows without the column ran at 10 ms."""
+    periods = episodes["control_period"].unique() if "control_period" in episodes.columns else [DEFAULT_CONTROL_PERIOD_S]
+    return 1000.0 * float(periods[0]) if len(periods) == 1 else None
 
 
 def without_axis_label(df: "pd.DataFrame", axis: str) -> "pd.DataFrame":
@@ -192,12 +199,13 @@ def reference_methods(rows: "pd.DataFrame", axis: str) -> list[str]:
 
 
 def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLike, *,
-              formats: Sequence[str] = ("png", "svg"), timing: "pd.DataFrame | None" = None) -> list[Path]:
+              formats: Sequence[str] = ("png", "svg"), timing: "pd.DataFrame | None" = None,
+              budget_ms: float | None = 1000.0 * DEFAULT_CONTROL_PERIOD_S) -> list[Path]:
     """Per task: success rate (with Wilson CIs) and steps to goal against the swept value.
 
     For axis N the second panel also carries ms per iteration (right axis, dashed: as the runs
-    measured it) and the 100 Hz real-time budget, so one figure shows the cheapest method that
-    succeeds in real time. timing (N, iteration_ms; see load_bench_timing) adds the bench's clean
+    measured it) and the real-time budget (budget_ms, one iteration per control step; None: no
+    line), so one figure shows the cheapest method that succeeds in real time. timing (N, iteration_ms; see load_bench_timing) adds the bench's clean
     one-controller time as a black line, over the sweep's range of N. On the noise correlation,
     methods run at one value only are also drawn as dashed levels (`reference_methods`).
     """
@@ -236,7 +244,9 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
                 shown = timing[timing["N"].between(rows[axis].min(), rows[axis].max())]
                 if len(shown):
                     right.plot(shown["N"], shown["iteration_ms"], color="black", marker="s", label="bench: one controller alone")
-            right.axhline(REAL_TIME_BUDGET_MS, color="red", linestyle=":", label="100 Hz budget (10 ms)")
+            if budget_ms is not None:
+                right.axhline(budget_ms, color="red", linestyle=":",
+                              label=f"{1000.0 / budget_ms:g} Hz budget ({budget_ms:g} ms)")
             right.set_ylabel("ms per MPPI iteration (dashed)")
             right.legend(loc="upper right", fontsize=7)
             for a in (top, bottom, right):

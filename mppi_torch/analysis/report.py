@@ -122,7 +122,7 @@ def _write_pooled(pooled, out: Path) -> dict[str, Path]:
 def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[str, Path | list[Path]]:
     """Tables and plots of every swept axis found in the results, and of smoothness."""
     from ..io import write_text
-    from .axes import (LABELLED_AXES, axis_plot, format_axis_table, format_smoothness_table, load_bench_timing,
+    from .axes import (LABELLED_AXES, axis_plot, format_axis_table, format_smoothness_table, load_bench_timing, real_time_budget_ms,
                        smoothness_plot, smoothness_summary, summarize_axis, swept_axes)
     from .tables import TASK_ORDER, ordered
 
@@ -146,7 +146,7 @@ def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[s
         paths[f"{axis}_summary"] = write_csv(summary, out / f"summary_{axis}.csv")
         paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", f"# Against {axis}\n\n" + note + text + "\n")
         bench = load_bench_timing(timing) if (timing is not None and axis == "N") else None
-        paths[axis] = axis_plot(summary, axis, out, timing=bench)
+        paths[axis] = axis_plot(summary, axis, out, timing=bench, budget_ms=real_time_budget_ms(df))
     return paths
 
 

@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
 import numpy as np
 
-from ..config import DisturbanceSettings, MPPISettings, SamplerConfig
+from ..config import DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig
 from ..labels import method_name, qualifier, with_qualifiers
 
 if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
@@ -77,6 +77,7 @@ DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
     "assumed_delay_steps": MPPISettings.assumed_delay_steps,
     "delay_sampling": "horizon",  # what a delay-aware planner did before the setting existed, whatever the default
     "sample_around": MPPISettings.sample_around,
+    "control_period": ModelConfig.timestep,  # the planner's timestep, which no committed run changed
     **{name: getattr(DisturbanceSettings, name) for name in ("push_impulse", "friction_scale", "payload_mass", "action_delay_steps")},
 }
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
@@ -234,7 +235,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 # runs Normal (which has no knots) once per knot count: counting both would double its weight.
 EPISODE_IDENTITY = (
     "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "noise_correlation",
-    "max_steps", "plant_cone", "plant_timestep", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
+    "max_steps", "plant_cone", "plant_timestep", "control_period", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
     "payload_mass", "action_delay_steps", "contact_solref", "assumed_delay_steps", "delay_sampling",
     "sample_around",
 )
