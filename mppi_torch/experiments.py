@@ -1,12 +1,14 @@
 """The jobs of an experiment's sweep, named as `mppi-run -m experiment=NAME` names them.
 
 For running several sweeps in one process (bench/run_experiments_together.py), and for checking
-or listing a sweep before paying for it: `experiment_jobs("robustness_batched")`.
+or listing a sweep before paying for it: `experiment_jobs("robustness_batched")`;
+`check_job_dirnames` refuses a sweep whose run directory names the file system cannot hold.
 """
 
 from __future__ import annotations
 
 import itertools
+import os
 from pathlib import Path
 from typing import Sequence
 
@@ -74,3 +76,45 @@ def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[li
         name = ",".join(sorted(o for o in overrides if o.split("=")[0] not in excluded))
         jobs.append(([f"experiment={experiment}", *overrides], sweep_dir / name))
     return jobs
+
+
+def longest_job_dirname(overrides: Sequence[str]) -> str:
+    """The longest run directory name a `mppi-run -m` sweep with these command-line overrides gives
+    its jobs (conf/config.yaml's hydra.sweep.subdir: Hydra's override_dirname, the sorted
+    `key=value` overrides but the excluded keys, comma-joined); with `experiment=NAME`, over the
+    jobs of `experiment_jobs`. '' when a `hydra.sweep.subdir` override names the directories."""
+    from .app import dirname_excluded_keys
+
+    plain = [o for o in overrides if not o.startswith("-")]
+    parsed = _parsed(plain)
+    keys = [o.get_key_element() for o in parsed]
+    if "hydra.sweep.subdir" in keys:
+        return ""
+    experiment = next((o for o in parsed if o.get_key_element() == "experiment"), None)
+    if experiment is not None and not experiment.is_sweep_override():
+        others = [o.input_line for o in parsed if o is not experiment]
+        names = [path.name for _, path in experiment_jobs(experiment.get_value_element_as_str(), others)]
+        return max(names, key=lambda name: len(name.encode()), default="")
+    excluded = set(dirname_excluded_keys())
+    # the longest value of each key makes the longest name: no need to expand the product
+    parts = [max((f"{o.get_key_element()}={v}" for v in _choices(o)), key=lambda part: len(part.encode()))
+             for o in parsed if o.get_key_element() not in excluded and not o.get_key_element().startswith("hydra")]
+    return ",".join(sorted(parts))
+
+
+def check_job_dirnames(overrides: Sequence[str], sweep_root: str | os.PathLike = ".") -> None:
+    """ConfigError when a sweep's longest run directory name is over the file system's limit on a
+    name (NAME_MAX, 255 bytes on Linux): Hydra would fail creating it, with a stack trace, after the
+    sweep has started."""
+    name = longest_job_dirname(overrides)
+    try:
+        limit = os.pathconf(sweep_root, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        limit = 255
+    if len(name.encode()) > limit:
+        raise ConfigError(
+            f"a run directory of this sweep would be named by its overrides in {len(name.encode())} bytes, over the "
+            f"{limit} a file name may have here ({name[:80]}...). Put the settings every job shares into a file "
+            "(conf/experiment/NAME.yaml, run as experiment=NAME), or name the directories yourself, with what "
+            "tells the jobs apart, e.g. 'hydra.sweep.subdir=NAME_seed${seed}'"
+        )

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -42,6 +43,36 @@ def test_multirun_writes_one_row_per_episode_in_override_named_dirs(tmp_path):
         ("CubicSpline-k4", 0), ("CubicSpline-k4", 1), ("Normal", 0), ("Normal", 1)
     ]
     assert all(r["steps_run"] == 8 for r in rows)
+
+
+def test_the_longest_job_dirname_is_the_one_hydra_would_make():
+    from mppi_torch.experiments import experiment_jobs, longest_job_dirname
+
+    # the names of the multirun test above, the longest value of each key, excluded keys left out
+    assert longest_job_dirname(["-m", "sampler=normal,cubic", "seed=0,12", *TINY]) == \
+        "max_steps=8,mppi.horizon=10,mppi.num_samples=4,sampler=normal,seed=12"
+    assert longest_job_dirname(["seed=0,1", "hydra.sweep.subdir=run_seed${seed}"]) == ""
+    names = [path.name for _, path in experiment_jobs("robustness", ["seed=0,1"])]
+    assert longest_job_dirname(["experiment=robustness", "seed=0,1"]) == max(names, key=len)
+
+
+SIGMA_X2 = ["task.noise_sigma.in_place=[0.12,0.2,0.2]", "task.noise_sigma.walk=[0.12,0.2,0.2]",
+            "task.noise_sigma.walk_fast=[0.12,0.2,0.2]", "task.noise_sigma.trot=[0.12,0.4,0.4]"]
+
+
+def test_a_sweep_whose_run_dirs_would_be_named_too_long_is_refused_before_it_starts(tmp_path):
+    sweep = tmp_path / "sweep"
+    long = ["-m", "task=stairs", "seed=0,1", "disturbance.action_delay_steps=4", "mppi.assumed_delay_steps=4",
+            "method=bezier_cp4", "mppi.sample_around=nominal", *SIGMA_X2, *TINY, f"hydra.sweep.dir={sweep}"]
+    proc = mppi_run(*long, cwd=tmp_path)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert re.search(r"would be named by its overrides in 3\d\d bytes, over the 255 a file name may have", proc.stderr)
+    assert "hydra.sweep.subdir=NAME_seed${seed}" in proc.stderr
+    assert not sweep.exists()
+    # the way out the message names: directories named by hand, still one per seed (and resumable)
+    proc = mppi_run(*long, "hydra.sweep.subdir=sigma_x2_seed${seed}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(results(sweep)) == ["sigma_x2_seed0", "sigma_x2_seed1"]
 
 
 def test_a_setting_no_column_records_goes_into_the_method_so_its_runs_stay_apart(tmp_path):
