@@ -97,9 +97,18 @@ def longest_job_dirname(overrides: Sequence[str]) -> str:
         return max(names, key=lambda name: len(name.encode()), default="")
     excluded = set(dirname_excluded_keys())
     # the longest value of each key makes the longest name: no need to expand the product
-    parts = [max((f"{o.get_key_element()}={v}" for v in _choices(o)), key=lambda part: len(part.encode()))
-             for o in parsed if o.get_key_element() not in excluded and not o.get_key_element().startswith("hydra")]
+    parts = [_longest_part(o) for o in parsed if o.get_key_element() not in excluded and not o.get_key_element().startswith("hydra")]
     return ",".join(sorted(parts))
+
+
+def _longest_part(override) -> str:
+    """The longest `key=value` an override puts into a job's directory name; for a sweep this
+    module cannot expand (glob(), which needs Hydra's config loader), its text as given."""
+    try:
+        values = _choices(override)
+    except ConfigError:
+        return override.input_line
+    return max((f"{override.get_key_element()}={v}" for v in values), key=lambda part: len(part.encode()))
 
 
 def check_job_dirnames(overrides: Sequence[str], sweep_root: str | os.PathLike = ".") -> None:

@@ -52,6 +52,8 @@ def test_the_longest_job_dirname_is_the_one_hydra_would_make():
     assert longest_job_dirname(["-m", "sampler=normal,cubic", "seed=0,12", *TINY]) == \
         "max_steps=8,mppi.horizon=10,mppi.num_samples=4,sampler=normal,seed=12"
     assert longest_job_dirname(["seed=0,1", "hydra.sweep.subdir=run_seed${seed}"]) == ""
+    # a sweep only Hydra can expand is counted as written, not refused
+    assert longest_job_dirname(["task=glob(*)", "seed=1"]) == "seed=1,task=glob(*)"
     names = [path.name for _, path in experiment_jobs("robustness", ["seed=0,1"])]
     assert longest_job_dirname(["experiment=robustness", "seed=0,1"]) == max(names, key=len)
 

@@ -205,8 +205,9 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
 
     For axis N the second panel also carries ms per iteration (right axis, dashed: as the runs
     measured it) and the real-time budget (budget_ms, one iteration per control step; None: no
-    line), so one figure shows the cheapest method that succeeds in real time. timing (N, iteration_ms; see load_bench_timing) adds the bench's clean
-    one-controller time as a black line, over the sweep's range of N. On the noise correlation,
+    line), so one figure shows the cheapest method that succeeds in real time. timing (N,
+    iteration_ms; see load_bench_timing) adds the bench's clean one-controller time as a black
+    line, over the sweep's range of N. On the noise correlation,
     methods run at one value only are also drawn as dashed levels (`reference_methods`).
     """
     out, paths = Path(out_dir), []
