@@ -249,7 +249,8 @@ def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLik
                 right.axhline(budget_ms, color="red", linestyle=":",
                               label=f"{1000.0 / budget_ms:g} Hz budget ({budget_ms:g} ms)")
             right.set_ylabel("ms per MPPI iteration (dashed)")
-            right.legend(loc="upper right", fontsize=7)
+            if right.get_legend_handles_labels()[0]:  # the budget or the bench line: neither may be drawn
+                right.legend(loc="upper right", fontsize=7)
             for a in (top, bottom, right):
                 a.set_xscale("log", base=2)
         if not numeric:
