@@ -11,6 +11,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from conftest import assert_one_line_cli_error
 
 from mppi_torch.analysis import load_runs, summarize
 from mppi_torch.app import dirname_excluded_keys, variant_label
@@ -67,8 +68,8 @@ def test_a_sweep_whose_run_dirs_would_be_named_too_long_is_refused_before_it_sta
     long = ["-m", "task=stairs", "seed=0,1", "disturbance.action_delay_steps=4", "mppi.assumed_delay_steps=4",
             "method=bezier_cp4", "mppi.sample_around=nominal", *SIGMA_X2, *TINY, f"hydra.sweep.dir={sweep}"]
     proc = mppi_run(*long, cwd=tmp_path)
-    assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert re.search(r"would be named by its overrides in 3\d\d bytes, over the 255 a file name may have", proc.stderr)
+    assert_one_line_cli_error(proc, "mppi-run: invalid configuration:", "over the 255 a file name may have here")
+    assert re.search(r"would be named by its overrides in 3\d\d bytes", proc.stderr)
     assert "hydra.sweep.subdir=NAME_seed${seed}" in proc.stderr
     assert not sweep.exists()
     # the way out the message names: directories named by hand, still one per seed (and resumable)
