@@ -72,10 +72,15 @@ def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[li
     jobs = []
     for values in itertools.product(*params.values()):
         overrides = [*plain, *(f"{key}={value}" for key, value in zip(params, values))]
-        # Hydra's override_dirname: the sorted overrides whose keys change what a run computes
-        name = ",".join(sorted(o for o in overrides if o.split("=")[0] not in excluded))
-        jobs.append(([f"experiment={experiment}", *overrides], sweep_dir / name))
+        jobs.append(([f"experiment={experiment}", *overrides], sweep_dir / _dirname(overrides, excluded)))
     return jobs
+
+
+def _dirname(overrides: Sequence[str], excluded: set[str]) -> str:
+    """Hydra's override_dirname of a job: its `key=value` overrides sorted and comma-joined, but those
+    whose keys change nothing a run computes (excluded) and Hydra's own (hydra.*, not task overrides)."""
+    return ",".join(sorted(o for o in overrides
+                           if (key := o.split("=", 1)[0]) not in excluded and not key.startswith("hydra")))
 
 
 def longest_job_dirname(overrides: Sequence[str]) -> str:
@@ -87,18 +92,15 @@ def longest_job_dirname(overrides: Sequence[str]) -> str:
 
     plain = [o for o in overrides if not o.startswith("-")]
     parsed = _parsed(plain)
-    keys = [o.get_key_element() for o in parsed]
-    if "hydra.sweep.subdir" in keys:
+    if any(o.get_key_element() == "hydra.sweep.subdir" for o in parsed):
         return ""
     experiment = next((o for o in parsed if o.get_key_element() == "experiment"), None)
     if experiment is not None and not experiment.is_sweep_override():
         others = [o.input_line for o in parsed if o is not experiment]
         names = [path.name for _, path in experiment_jobs(experiment.get_value_element_as_str(), others)]
         return max(names, key=lambda name: len(name.encode()), default="")
-    excluded = set(dirname_excluded_keys())
     # the longest value of each key makes the longest name: no need to expand the product
-    parts = [_longest_part(o) for o in parsed if o.get_key_element() not in excluded and not o.get_key_element().startswith("hydra")]
-    return ",".join(sorted(parts))
+    return _dirname([_longest_part(o) for o in parsed], set(dirname_excluded_keys()))
 
 
 def _longest_part(override) -> str:

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from ..config import ModelConfig
 from ..labels import without_qualifier
 from .plots import _colours, _new_figure, _save, shown_method
 from .tables import METHOD_ORDER, _group_rng, bootstrap_mean_ci, ordered, summarize
@@ -42,13 +43,10 @@ SMOOTHNESS = {
     "torque_peak": "torque peak (N m)",
     "foot_slip": "foot slip (m)",
 }
-DEFAULT_CONTROL_PERIOD_S = 0.01  # 100 Hz: the paper's, and every committed run's
-
-
 def real_time_budget_ms(episodes: "pd.DataFrame") -> float | None:
     """One MPPI iteration per control step: the episodes' control period in ms, or None when they
     mix periods (no one budget line fits them). Rows without the column ran at 10 ms."""
-    periods = episodes["control_period"].unique() if "control_period" in episodes.columns else [DEFAULT_CONTROL_PERIOD_S]
+    periods = episodes["control_period"].unique() if "control_period" in episodes.columns else [ModelConfig.timestep]
     return 1000.0 * float(periods[0]) if len(periods) == 1 else None
 
 
@@ -200,7 +198,7 @@ def reference_methods(rows: "pd.DataFrame", axis: str) -> list[str]:
 
 def axis_plot(axis_summary: "pd.DataFrame", axis: str, out_dir: str | os.PathLike, *,
               formats: Sequence[str] = ("png", "svg"), timing: "pd.DataFrame | None" = None,
-              budget_ms: float | None = 1000.0 * DEFAULT_CONTROL_PERIOD_S) -> list[Path]:
+              budget_ms: float | None = 1000.0 * ModelConfig.timestep) -> list[Path]:
     """Per task: success rate (with Wilson CIs) and steps to goal against the swept value.
 
     For axis N the second panel also carries ms per iteration (right axis, dashed: as the runs

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 import torch
 
-from ..mppi import SAMPLE_AROUND, MPPIConfig, MPPIController
+from ..mppi import MPPIConfig, MPPIController
 from ..samplers import NOISE_SCALE_MODES, Sampler, per_step_variance_ratio
 from .plots import FORMATS, _new_figure, _save
 
@@ -67,7 +67,6 @@ def draw_samples(
     the trajectory the noise is added to -- the curve through the knots read off the nominal
     ('knots', the paper's sampling), or the nominal itself ('nominal').
     """
-    _check_choice("sample_around", sample_around, SAMPLE_AROUND)
     controller = MPPIController(sampler, MPPIConfig(num_samples=num_samples, sample_around=sample_around))
     controller.reset(nominal, batch_size=1)
     sigma = sampler.sigma * sampler.noise_scale_for(noise_mode)
@@ -101,7 +100,7 @@ def samples_figure(
     rows = -(-len(samplers) // cols)
     fig, ax = _new_figure(3.6 * cols, 2.8 * rows)
     ax.remove()
-    axes = np.atleast_1d(fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False)).ravel()
+    axes = fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False).ravel()
     steps = np.arange(samplers[0].horizon)
     for a, sampler in zip(axes, samplers):
         like = nominal.to(device=sampler.sigma.device, dtype=sampler.sigma.dtype)
