@@ -237,8 +237,9 @@ def test_summarize_keeps_rows_of_other_controller_settings_apart():
     df = pd.DataFrame([row(seed=0), row(seed=1), row(seed=0, nominal_mode="knots", steps_to_goal=900),
                        fail(4000, seed=1, nominal_mode="knots"), row(method="Bezier-cp4", seed=0)])
     s = summarize(df, n_boot=50).set_index("method")
+    # Bezier-cp4, run in one mode only, is named by it too: the table beside it varies the mode
     assert list(s.index) == ["CubicSpline-k4 (nominal_mode=knots)", "CubicSpline-k4 (nominal_mode=trajectory)",
-                             "Bezier-cp4"]
+                             "Bezier-cp4 (nominal_mode=trajectory)"]
     knots = s.loc["CubicSpline-k4 (nominal_mode=knots)"]
     assert (knots["successes"], knots["n"]) == (1, 2)
     assert s.loc["CubicSpline-k4 (nominal_mode=trajectory)", "steps_success_mean"] == 487.0
@@ -255,6 +256,19 @@ def test_a_qualified_method_names_the_settings_it_differs_in_from_the_methods_ot
     assert list(labelled["method"]) == ["Bezier-cp4 (sample_around=knots)", "Bezier-cp4 (sample_around=nominal)",
                                         "Bezier-cp4 (matched, sample_around=nominal)",
                                         "Bezier-cp4 (sample_around=nominal) [task.noise_sigma.walk=[0.1]]"]
+    assert label_setting_variants(labelled).equals(labelled)
+
+
+def test_a_method_run_in_one_setting_is_named_by_it_where_the_task_varies_it():
+    # k4 in both samplings beside Bezier around the nominal only, and a crash that recorded no setting
+    df = pd.DataFrame([row(sample_around="knots"), row(sample_around="nominal", seed=1),
+                       row(method="Bezier-cp4 (matched)", sample_around="nominal"),
+                       {"task": "walk_straight", "method": "Linear-w10", "seed": 0, "success": False, "error": "boom"},
+                       row(task="stairs", method="Bezier-cp4", sample_around="nominal")])
+    labelled = label_setting_variants(df)
+    assert list(labelled["method"]) == ["CubicSpline-k4 (sample_around=knots)", "CubicSpline-k4 (sample_around=nominal)",
+                                        "Bezier-cp4 (matched, sample_around=nominal)", "Linear-w10",
+                                        "Bezier-cp4"]  # the stairs' rows share their setting: the header says it
     assert label_setting_variants(labelled).equals(labelled)
 
 

@@ -371,24 +371,28 @@ CONTROLLER_SETTINGS: tuple[str, ...] = (
 
 
 def label_setting_variants(df: "pd.DataFrame") -> "pd.DataFrame":
-    """A copy whose ``method`` names the controller settings that vary within a task's rows of one method.
+    """A copy whose ``method`` names the controller settings that vary among a task's rows.
 
     E.g. a sweep of ``mppi.nominal_mode=trajectory,knots`` gives ``"Bezier-cp4 (nominal_mode=knots)"``
-    and ``"Bezier-cp4 (nominal_mode=trajectory)"``; a setting that a task's rows of the method keep fixed
-    leaves its label alone. The rows of a method are those of its name with any qualifiers and
-    variants (`labels.method_name`), so ``"Bezier-cp4 (matched)"`` beside ``"Bezier-cp4"`` says the
-    settings it differs in as well. Idempotent.
+    and ``"Bezier-cp4 (nominal_mode=trajectory)"``. Every row of the task is named, also a method run in
+    one setting only, so ``"Bezier-cp4 (matched, sample_around=nominal)"`` in a table beside
+    ``"CubicSpline-k4 (sample_around=knots)"`` says what it was run with instead of leaving it to be
+    guessed from the other rows; a setting that all of a task's rows share leaves the labels alone
+    (the report's header gives it). A row that does not record a setting (a run that crashed before
+    its config was read) is not a setting of its own and gets no qualifier for it. Idempotent.
     """
+    import pandas as pd
+
     out = df.copy()
     if out.empty or "method" not in out:
         return out
     present = [c for c in CONTROLLER_SETTINGS if c in out.columns]
-    for _, group in out.groupby([out["task"], out["method"].map(method_name)], sort=False):
-        varying = [c for c in present if group[c].nunique(dropna=False) > 1]
+    for _, group in out.groupby("task", sort=False):
+        varying = [c for c in present if group[c].nunique() > 1]
         if not varying:
             continue
         out.loc[group.index, "method"] = [
-            with_qualifiers(method, [qualifier(c, v) for c, v in zip(varying, values)])
+            with_qualifiers(method, [qualifier(c, v) for c, v in zip(varying, values) if not pd.isna(v)])
             for method, values in zip(group["method"], group[varying].itertuples(index=False))
         ]
     return out
