@@ -274,9 +274,10 @@ def main() -> None:
     try:  # before Hydra, whose message for an unknown key does not list the known ones
         check_overrides(sys.argv[1:], config_groups())
         if {"-m", "--multirun"} & set(sys.argv[1:]):
-            from .experiments import check_job_dirnames
+            from .experiments import check_job_dirnames, check_sweep_configs
 
             check_job_dirnames(sys.argv[1:])
+            check_sweep_configs(sys.argv[1:])
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)

@@ -1,8 +1,9 @@
 """The jobs of an experiment's sweep, named as `mppi-run -m experiment=NAME` names them.
 
 For running several sweeps in one process (bench/run_experiments_together.py), and for checking
-or listing a sweep before paying for it: `experiment_jobs("robustness_batched")`;
-`check_job_dirnames` refuses a sweep whose run directory names the file system cannot hold.
+or listing a sweep before paying for it: `experiment_jobs("robustness_batched")`, `sweep_jobs(argv)`;
+`check_job_dirnames` refuses a sweep whose run directory names the file system cannot hold, and
+`check_sweep_configs` one with a job whose config is invalid, before the first job runs.
 """
 
 from __future__ import annotations
@@ -10,12 +11,15 @@ from __future__ import annotations
 import itertools
 import os
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from omegaconf import OmegaConf
 
 from .app import CONF_DIR
 from .config import ConfigError, register_schemas
+
+if TYPE_CHECKING:
+    from .config import RunConfig
 
 
 def experiment_names() -> list[str]:
@@ -129,3 +133,102 @@ def check_job_dirnames(overrides: Sequence[str], sweep_root: str | os.PathLike =
             "(conf/experiment/NAME.yaml, run as experiment=NAME), or name the directories yourself, with what "
             "tells the jobs apart, e.g. 'hydra.sweep.subdir=NAME_seed${seed}'"
         )
+
+
+def sweep_jobs(overrides: Sequence[str]) -> list[list[str]] | None:
+    """The overrides of each job of `mppi-run -m OVERRIDES`, in Hydra's order (the Cartesian product
+    of the sweeps; with `experiment=NAME`, of `experiment_jobs`), Hydra's own (hydra.*, hydra/...)
+    left out. None when a sweep cannot be expanded without Hydra's config loader (glob())."""
+    plain = [o for o in overrides if not o.startswith("-")]
+    parsed = [o for o in _parsed(plain) if not o.get_key_element().startswith("hydra")]
+    experiment = next((o for o in parsed if o.get_key_element() == "experiment"), None)
+    try:
+        if experiment is not None:
+            others = [o.input_line for o in parsed if o is not experiment]
+            return [job for name in _choices(experiment) for job, _ in experiment_jobs(name, others)]
+        return [list(job) for job in itertools.product(
+            *([f"{o.get_key_element()}={v}" for v in _choices(o)] for o in parsed))]
+    except ConfigError as err:
+        if "can be expanded" in str(err):
+            return None
+        raise
+
+
+def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "RunConfig | ConfigError"]]:
+    """(job overrides, its validated RunConfig, or the ConfigError that says why it is invalid) for
+    each job of `mppi-run -m OVERRIDES` (`sweep_jobs`; nothing when a sweep cannot be expanded here).
+
+    Jobs that differ only in plain `key=value` overrides share one composition of their config
+    groups; the values are applied to a copy as Hydra applies them after composing, which keeps a
+    75-job sweep to a second or two (a whole composition per job takes ~0.15 s).
+    """
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from .app import config_groups, to_run_config
+
+    jobs = sweep_jobs(overrides) or []
+    groups = set(config_groups())
+    register_schemas()
+    composed: dict[tuple[str, ...], Any] = {}
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
+        for job in jobs:
+            chosen = tuple(o for o in job if _is_group_choice(o, groups))
+            values = [o for o in job if o not in chosen]
+            try:
+                if chosen not in composed:
+                    composed[chosen] = compose("config", overrides=list(chosen))
+                cfg = _with_values(composed[chosen], values) if values else composed[chosen]
+                if cfg is None:  # this Hydra does not offer the step: compose the job whole
+                    cfg = compose("config", overrides=job)
+                yield job, to_run_config(cfg)
+            except (ConfigError, HydraException, OmegaConfBaseException, ValueError) as err:
+                yield job, err if isinstance(err, ConfigError) else ConfigError(_one_line(err))
+
+
+def check_sweep_configs(overrides: Sequence[str]) -> int:
+    """Validate the config of every job of `mppi-run -m OVERRIDES` before any runs, so a sweep with an
+    invalid job (K > H in one cell, a typo in one value) is refused at its start with that job's
+    overrides and the error, instead of stopping hours in, when Hydra reaches the job.
+    Returns the number of jobs checked (0 when the sweep cannot be expanded here: each job is then
+    checked when it starts). Raises ConfigError naming the first invalid job and how many there are.
+    """
+    checked = list(sweep_run_configs(overrides))
+    bad = [(job, result) for job, result in checked if isinstance(result, ConfigError)]
+    if bad:
+        job, error = bad[0]
+        raise ConfigError(f"{len(bad)} of the sweep's {len(checked)} jobs are invalid, nothing was run; the first, "
+                          f"{' '.join(job)}: {error}")
+    return len(checked)
+
+
+def _one_line(err: BaseException) -> str:
+    """An error's message on one line, with the reason Hydra chains to it and the options it lists,
+    without its config search path."""
+    text = " ".join(str(err).split()).split(" Config search path:")[0]
+    cause = err.__cause__
+    if cause is not None and str(cause).strip():
+        text += ": " + " ".join(str(cause).split()).split(" full_key:")[0]
+    return text or type(err).__name__
+
+
+def _is_group_choice(override: str, groups: set[str]) -> bool:
+    """True for `group=option` (task=stairs, method=cubic_k4, backend=warp): it picks a config file."""
+    key = override.split("=", 1)[0].lstrip("+~")
+    return key in groups or "/" in key or "@" in key
+
+
+def _with_values(cfg, values: Sequence[str]):
+    """A copy of a composed config with `key=value` overrides applied as Hydra applies them after
+    composing (its ConfigLoaderImpl); None where this Hydra does not offer that step."""
+    try:
+        from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    except ImportError:
+        return None
+    apply = getattr(ConfigLoaderImpl, "_apply_overrides_to_config", None)
+    if apply is None:
+        return None
+    copy = cfg.copy()
+    apply(_parsed(values), copy)
+    return copy

@@ -5,7 +5,7 @@ import pytest
 
 from mppi_torch.app import compose_config
 from mppi_torch.config import ConfigError
-from mppi_torch.experiments import experiment_jobs, experiment_names
+from mppi_torch.experiments import check_sweep_configs, experiment_jobs, experiment_names, sweep_run_configs
 
 
 def test_the_study_experiments_are_all_there():
@@ -13,24 +13,39 @@ def test_the_study_experiments_are_all_there():
             "robustness_delay_batched", "robustness_friction_batched"} <= set(experiment_names())
 
 
-def covering_jobs(jobs):
-    """Jobs that between them use every swept value once (Hydra composes ~0.5 s a job)."""
-    seen, chosen = set(), []
-    for overrides, out in jobs:
-        if not set(overrides) <= seen:
-            seen |= set(overrides)
-            chosen.append((overrides, out))
-    return chosen
-
-
 @pytest.mark.parametrize("experiment", experiment_names())
-def test_every_swept_value_of_an_experiment_composes_and_validates(experiment):
+def test_every_job_of_an_experiment_composes_and_validates(experiment):
     jobs = experiment_jobs(experiment)
     dirs = [out for _, out in jobs]
     assert jobs and len(set(dirs)) == len(dirs)
-    for overrides, out in covering_jobs(jobs):
-        run = compose_config(overrides)
+    checked = list(sweep_run_configs([f"experiment={experiment}"]))
+    assert [job for job, _ in checked] == [overrides for overrides, _ in jobs]
+    for (job, run), (_, out) in zip(checked, jobs):
+        assert not isinstance(run, ConfigError), (job, run)
         assert out.parent.name == run.sweep_name
+
+
+def test_the_shared_composition_of_a_sweep_gives_each_job_the_config_composing_it_whole_does():
+    # group choices (task, method) composed once, the values (seed, disturbance) applied to a copy
+    overrides = ["experiment=robustness", "++disturbance.payload_mass=2.0", "mppi.horizon=44"]
+    checked = list(sweep_run_configs(overrides))
+    assert len(checked) == 75
+    for job, run in checked[::7]:
+        assert run == compose_config(job), job
+
+
+def test_check_sweep_configs_names_the_first_invalid_job_and_how_many():
+    assert check_sweep_configs(["-m", "sampler=cubic", "sampler.num_knots=4,8", "seed=0,1"]) == 4
+    with pytest.raises(ConfigError, match=r"^2 of the sweep's 4 jobs are invalid, nothing was run; the first, "
+                                          r"sampler=cubic sampler.num_knots=12 seed=0 mppi.horizon=10: "
+                                          r"sampler.num_knots K=12 must satisfy 2 <= K <= H=10$"):
+        check_sweep_configs(["-m", "sampler=cubic", "sampler.num_knots=4,12", "seed=0,1", "mppi.horizon=10"])
+    with pytest.raises(ConfigError, match=r"method=cubic_k5: .*Could not find 'method/cubic_k5' "
+                                          r"Available options in 'method': bezier_cp4 cubic_k4"):
+        check_sweep_configs(["method=cubic_k4,cubic_k5"])
+    with pytest.raises(ConfigError, match=r"seed=a: .*'a' of type 'str' could not be converted to Integer"):
+        check_sweep_configs(["seed=0,a"])
+    assert check_sweep_configs(["task=glob(w*)", "seed=0"]) == 0  # Hydra expands it; each job is checked as it starts
 
 
 def test_robustness_jobs_vary_only_their_disturbance():

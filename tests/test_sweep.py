@@ -63,6 +63,16 @@ SIGMA_X2 = ["task.noise_sigma.in_place=[0.12,0.2,0.2]", "task.noise_sigma.walk=[
             "task.noise_sigma.walk_fast=[0.12,0.2,0.2]", "task.noise_sigma.trot=[0.12,0.4,0.4]"]
 
 
+def test_a_sweep_with_one_invalid_job_is_refused_before_any_job_runs(tmp_path):
+    # the bad cell sorts last: without the check the first job would run and the sweep stop at the second
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "sampler=cubic", "sampler.num_knots=4,12", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert_one_line_cli_error(proc, "mppi-run: invalid configuration: 1 of the sweep's 2 jobs are invalid",
+                              "sampler.num_knots=12 max_steps=8 mppi.num_samples=4 mppi.horizon=10")
+    assert "K=12 must satisfy 2 <= K <= H=10" in proc.stderr
+    assert not sweep.exists()
+
+
 def test_a_sweep_whose_run_dirs_would_be_named_too_long_is_refused_before_it_starts(tmp_path):
     sweep = tmp_path / "sweep"
     long = ["-m", "task=stairs", "seed=0,1", "disturbance.action_delay_steps=4", "mppi.assumed_delay_steps=4",
