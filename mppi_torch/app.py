@@ -270,14 +270,25 @@ def _hydra_main(cfg: DictConfig) -> None:
 
 
 def main() -> None:
+    """`mppi-run [-m] KEY=VALUE...`; `mppi-run -m ... --plan` lists a sweep's jobs and what a run of it
+    would do with each (finished, crashed, in flight, to run) without running any."""
     register_schemas()
+    args = sys.argv[1:]
+    multirun = bool({"-m", "--multirun"} & set(args))
+    plan = "--plan" in args
     try:  # before Hydra, whose message for an unknown key does not list the known ones
-        check_overrides(sys.argv[1:], config_groups())
-        if {"-m", "--multirun"} & set(sys.argv[1:]):
-            from .experiments import check_job_dirnames, check_sweep_configs
+        if plan and not multirun:
+            raise ConfigError("--plan lists the jobs of a sweep: give it with -m (mppi-run -m KEY=V1,V2 ... --plan)")
+        args = [a for a in args if a != "--plan"]
+        check_overrides(args, config_groups())
+        if multirun:
+            from .experiments import check_job_dirnames, check_sweep_configs, sweep_plan
 
-            check_job_dirnames(sys.argv[1:])
-            check_sweep_configs(sys.argv[1:])
+            check_job_dirnames(args)
+            if plan:
+                print(sweep_plan(args))
+                return
+            check_sweep_configs(args)
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)

@@ -8,6 +8,7 @@ or listing a sweep before paying for it: `experiment_jobs("robustness_batched")`
 
 from __future__ import annotations
 
+import copy
 import itertools
 import os
 from pathlib import Path
@@ -55,8 +56,9 @@ def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[li
     """(overrides, output dir) of each job of the experiment's sweep (the Cartesian product of its
     `hydra.sweeper.params`), with `extra` overrides added to every job.
 
-    A sweeping override in `extra` (`disturbance.friction_scale=0.05,0.1`) replaces the experiment's
-    sweep of that key or adds one, as on `mppi-run -m`'s command line.
+    An override in `extra` of a key the experiment sweeps, a sweep (`disturbance.friction_scale=0.05,0.1`)
+    or one value (`disturbance.friction_scale=0.05`), replaces the experiment's sweep of it, as on
+    `mppi-run -m`'s command line; jobs come in Hydra's order.
     """
     from hydra import compose, initialize_config_dir
 
@@ -67,15 +69,17 @@ def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[li
     register_schemas()  # the composed config's defaults name the typed schema
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("config", overrides=[f"experiment={experiment}", *plain], return_hydra_config=True)
-    # the experiment's sweep, then the command line's: both read as Hydra reads them
+    # the experiment's sweep, then the command line's, as Hydra's BasicSweeper reads them: a key given
+    # on the command line, swept or not, replaces the experiment's sweep of it in the same place
     swept = [f"{key}={value}" for key, value in OmegaConf.to_container(cfg.hydra.sweeper.params).items()]
-    params = {o.get_key_element(): _choices(o) for o in _parsed(swept)}
-    params.update({o.get_key_element(): _choices(o) for o in extra_parsed if o.is_sweep_override()})
+    params: dict[str, list[str]] = {}
+    for override in [*_parsed(swept), *extra_parsed]:
+        params[override.get_key_element()] = _choices(override)
     excluded = set(cfg.hydra.job.config.override_dirname.exclude_keys)
     sweep_dir = Path(str(cfg.hydra.sweep.dir))
     jobs = []
     for values in itertools.product(*params.values()):
-        overrides = [*plain, *(f"{key}={value}" for key, value in zip(params, values))]
+        overrides = [f"{key}={value}" for key, value in zip(params, values)]
         jobs.append(([f"experiment={experiment}", *overrides], sweep_dir / _dirname(overrides, excluded)))
     return jobs
 
@@ -154,9 +158,11 @@ def sweep_jobs(overrides: Sequence[str]) -> list[list[str]] | None:
         raise
 
 
-def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "RunConfig | ConfigError"]]:
-    """(job overrides, its validated RunConfig, or the ConfigError that says why it is invalid) for
-    each job of `mppi-run -m OVERRIDES` (`sweep_jobs`; nothing when a sweep cannot be expanded here).
+def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "RunConfig | ConfigError", Path | None]]:
+    """(job overrides, its validated RunConfig or the ConfigError that says why it is invalid, its
+    run directory) for each job of `mppi-run -m OVERRIDES` (`sweep_jobs`; nothing when a sweep
+    cannot be expanded here). The directory is Hydra's hydra.sweep.dir/subdir for the job, relative
+    to the working directory as Hydra makes it; None for a job whose config does not compose.
 
     Jobs that differ only in plain `key=value` overrides share one composition of their config
     groups; the values are applied to a copy as Hydra applies them after composing, which keeps a
@@ -164,10 +170,12 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
     """
     from hydra import compose, initialize_config_dir
     from hydra.errors import HydraException
+    from omegaconf import open_dict
     from omegaconf.errors import OmegaConfBaseException
 
     from .app import config_groups, to_run_config
 
+    hydra_overrides = [o for o in overrides if not o.startswith("-") and o.split("=", 1)[0].lstrip("+~").startswith("hydra")]
     jobs = sweep_jobs(overrides) or []
     groups = set(config_groups())
     register_schemas()
@@ -178,13 +186,18 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
             values = [o for o in job if o not in chosen]
             try:
                 if chosen not in composed:
-                    composed[chosen] = compose("config", overrides=list(chosen))
-                cfg = _with_values(composed[chosen], values) if values else composed[chosen]
+                    composed[chosen] = compose("config", overrides=[*chosen, *hydra_overrides], return_hydra_config=True)
+                cfg = _with_values(composed[chosen], values)
                 if cfg is None:  # this Hydra does not offer the step: compose the job whole
-                    cfg = compose("config", overrides=job)
-                yield job, to_run_config(cfg)
+                    cfg = compose("config", overrides=[*job, *hydra_overrides], return_hydra_config=True)
+                with open_dict(cfg):  # as Hydra sets it when it launches the job
+                    cfg.hydra.job.override_dirname = _dirname(job, set(cfg.hydra.job.config.override_dirname.exclude_keys))
+                run_dir = Path(str(cfg.hydra.sweep.dir)) / str(cfg.hydra.sweep.subdir)  # may name ${seed}, ${sweep_name}
+                with open_dict(cfg):
+                    del cfg["hydra"]
+                yield job, to_run_config(cfg), run_dir
             except (ConfigError, HydraException, OmegaConfBaseException, ValueError) as err:
-                yield job, err if isinstance(err, ConfigError) else ConfigError(_one_line(err))
+                yield job, err if isinstance(err, ConfigError) else ConfigError(_one_line(err)), None
 
 
 def check_sweep_configs(overrides: Sequence[str]) -> int:
@@ -195,7 +208,7 @@ def check_sweep_configs(overrides: Sequence[str]) -> int:
     checked when it starts). Raises ConfigError naming the first invalid job and how many there are.
     """
     checked = list(sweep_run_configs(overrides))
-    bad = [(job, result) for job, result in checked if isinstance(result, ConfigError)]
+    bad = [(job, result) for job, result, _ in checked if isinstance(result, ConfigError)]
     if bad:
         job, error = bad[0]
         raise ConfigError(f"{len(bad)} of the sweep's {len(checked)} jobs are invalid, nothing was run; the first, "
@@ -229,6 +242,41 @@ def _with_values(cfg, values: Sequence[str]):
     apply = getattr(ConfigLoaderImpl, "_apply_overrides_to_config", None)
     if apply is None:
         return None
-    copy = cfg.copy()
-    apply(_parsed(values), copy)
-    return copy
+    job_cfg = copy.deepcopy(cfg)  # the composition is shared by the jobs that choose the same groups
+    apply(_parsed(values), job_cfg)
+    return job_cfg
+
+
+JOB_STATES = ("finished", "crashed", "in flight", "to run")
+
+
+def job_state(run_dir: Path, resume: bool = True) -> str:
+    """What `mppi-run` does with a job's directory (see app.execute): one of JOB_STATES.
+
+    finished: results.json with an episode (skipped); crashed: only crash rows (run again);
+    in flight: a checkpoint of a killed run (continued from it); to run: nothing yet, or resume=false.
+    """
+    from .app import _crash_error
+
+    results = run_dir / "results.json"
+    if resume and results.exists():
+        return "finished" if _crash_error(results) is None else "crashed"
+    if resume and (run_dir / "checkpoint.pt").exists():
+        return "in flight"
+    return "to run"
+
+
+def sweep_plan(overrides: Sequence[str]) -> str:
+    """`mppi-run -m OVERRIDES --plan`: each job's state and directory, then the counts, without
+    running anything; ConfigError as check_sweep_configs raises it."""
+    check_sweep_configs(overrides)
+    jobs = list(sweep_run_configs(overrides))
+    if not jobs:
+        return "mppi-run --plan: this sweep's jobs cannot be listed here (a glob() sweep); Hydra expands it when it runs"
+    states = [job_state(run_dir, run.resume) for _, run, run_dir in jobs]
+    width = max(map(len, JOB_STATES))
+    lines = [f"{state:<{width}}  {run_dir}" for state, (_, _, run_dir) in zip(states, jobs)]
+    counts = ", ".join(f"{states.count(s)} {s}" for s in JOB_STATES if s in states)
+    roots = sorted({str(run_dir.parent) for _, _, run_dir in jobs})
+    lines.append(f"{len(jobs)} jobs in {', '.join(roots)}: {counts}")
+    return "\n".join(lines)

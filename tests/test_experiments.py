@@ -1,6 +1,8 @@
 """Every experiment in conf/experiment/ expands into valid, distinctly named jobs, so a typo in a
 GPU-only sweep is caught here and not on the device machine."""
 
+from pathlib import Path
+
 import pytest
 
 from mppi_torch.app import compose_config
@@ -19,8 +21,8 @@ def test_every_job_of_an_experiment_composes_and_validates(experiment):
     dirs = [out for _, out in jobs]
     assert jobs and len(set(dirs)) == len(dirs)
     checked = list(sweep_run_configs([f"experiment={experiment}"]))
-    assert [job for job, _ in checked] == [overrides for overrides, _ in jobs]
-    for (job, run), (_, out) in zip(checked, jobs):
+    assert [(job, run_dir) for job, _, run_dir in checked] == jobs  # the directories Hydra's config names
+    for job, run, out in checked:
         assert not isinstance(run, ConfigError), (job, run)
         assert out.parent.name == run.sweep_name
 
@@ -30,7 +32,7 @@ def test_the_shared_composition_of_a_sweep_gives_each_job_the_config_composing_i
     overrides = ["experiment=robustness", "++disturbance.payload_mass=2.0", "mppi.horizon=44"]
     checked = list(sweep_run_configs(overrides))
     assert len(checked) == 75
-    for job, run in checked[::7]:
+    for job, run, _ in checked[::7]:
         assert run == compose_config(job), job
 
 
@@ -70,6 +72,24 @@ def test_correlation_jobs_pack_the_correlated_samplers_on_the_paper_grid():
 def test_an_unknown_experiment_names_the_choices():
     with pytest.raises(ConfigError, match=r"experiment='robustnes'.*robustness_batched"):
         experiment_jobs("robustnes")
+
+
+def test_one_value_on_the_command_line_replaces_the_experiments_sweep_of_that_key():
+    # as Hydra's BasicSweeper does: 5 methods x 1 impulse x 2 seeds, not x 5 impulses with a second one
+    jobs = experiment_jobs("robustness", ["disturbance.push_impulse=24", "seed=4,5"])
+    assert len(jobs) == 10
+    assert {out.name for _, out in jobs} == {f"disturbance.push_impulse=24,method={m},seed={seed},task=walk_straight"
+                                             for m in ("normal", "cubic_k4", "cubic_k8", "bezier_cp4", "linear_w10")
+                                             for seed in (4, 5)}
+    assert jobs[0][0] == ["experiment=robustness", "task=walk_straight", "method=normal", "disturbance.push_impulse=24", "seed=4"]
+
+
+def test_run_dirs_follow_a_sweep_dir_and_subdir_given_on_the_command_line(tmp_path):
+    checked = sweep_run_configs(["-m", "seed=0,1", "mppi.horizon=8", f"hydra.sweep.dir={tmp_path}",
+                                 "hydra.sweep.subdir=k${sampler.num_knots}_h${mppi.horizon}_seed${seed}"])
+    assert [run_dir for _, _, run_dir in checked] == [tmp_path / "k4_h8_seed0", tmp_path / "k4_h8_seed1"]
+    checked = sweep_run_configs(["-m", "seed=0,1", "sweep_name=mine", "progress=false"])
+    assert [run_dir for _, _, run_dir in checked] == [Path("runs/sweeps/mine/seed=0"), Path("runs/sweeps/mine/seed=1")]
 
 
 def test_a_sweep_on_the_command_line_replaces_or_adds_one():

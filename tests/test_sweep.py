@@ -73,6 +73,28 @@ def test_a_sweep_with_one_invalid_job_is_refused_before_any_job_runs(tmp_path):
     assert not sweep.exists()
 
 
+def test_plan_lists_each_jobs_state_without_running_any(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "sampler=cubic", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    name = "max_steps=8,mppi.horizon=10,mppi.num_samples=4,sampler=cubic,seed={}"
+    (sweep / name.format(2)).mkdir()
+    (sweep / name.format(2) / "results.json").write_text(json.dumps([{"failure_reason": "error", "error": "boom"}]))
+    (sweep / name.format(3)).mkdir()
+    (sweep / name.format(3) / "checkpoint.pt").write_bytes(b"")  # a run killed in flight
+    before = sorted(p.name for p in sweep.iterdir())
+    proc = mppi_run("-m", "sampler=cubic", "seed=0,1,2,3,4", *TINY, f"hydra.sweep.dir={sweep}", "--plan", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert [line.split("  ")[0].strip() for line in lines[:5]] == ["finished", "finished", "crashed", "in flight", "to run"]
+    assert lines[4].endswith(str(sweep / name.format(4)))
+    assert lines[-1] == f"5 jobs in {sweep}: 2 finished, 1 crashed, 1 in flight, 1 to run"
+    assert sorted(p.name for p in sweep.iterdir()) == before  # nothing ran, nothing was written
+    proc = mppi_run("-m", "sampler=cubic", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", "resume=false", "--plan", cwd=tmp_path)
+    assert proc.stdout.strip().splitlines()[-1] == f"2 jobs in {sweep}: 2 to run"
+    assert_one_line_cli_error(mppi_run("seed=0", "--plan", cwd=tmp_path), "mppi-run: invalid configuration: --plan", "give it with -m")
+
+
 def test_a_sweep_whose_run_dirs_would_be_named_too_long_is_refused_before_it_starts(tmp_path):
     sweep = tmp_path / "sweep"
     long = ["-m", "task=stairs", "seed=0,1", "disturbance.action_delay_steps=4", "mppi.assumed_delay_steps=4",
