@@ -288,7 +288,7 @@ def main() -> None:
             if plan:
                 print(sweep_plan(args))
                 return
-            check_sweep_configs(args)
+            check_sweep_configs(args, devices_present=True)
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Iterator, Sequence
 from omegaconf import OmegaConf
 
 from .app import CONF_DIR
-from .config import ConfigError, register_schemas
+from .config import ConfigError, check_device_present, register_schemas
 
 if TYPE_CHECKING:
     from .config import RunConfig
@@ -200,20 +200,35 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
                 yield job, err if isinstance(err, ConfigError) else ConfigError(_one_line(err)), None
 
 
-def check_sweep_configs(overrides: Sequence[str]) -> int:
+def check_sweep_configs(overrides: Sequence[str], devices_present: bool = False) -> int:
     """Validate the config of every job of `mppi-run -m OVERRIDES` before any runs, so a sweep with an
     invalid job (K > H in one cell, a typo in one value) is refused at its start with that job's
     overrides and the error, instead of stopping hours in, when Hydra reaches the job.
+    devices_present: also refuse a job whose backend.device this machine lacks (`mppi-run` does;
+    planning a GPU sweep on a machine without one does not).
     Returns the number of jobs checked (0 when the sweep cannot be expanded here: each job is then
     checked when it starts). Raises ConfigError naming the first invalid job and how many there are.
     """
     checked = list(sweep_run_configs(overrides))
+    if devices_present:
+        checked = [(job, _device_error(result) or result, run_dir) for job, result, run_dir in checked]
     bad = [(job, result) for job, result, _ in checked if isinstance(result, ConfigError)]
     if bad:
         job, error = bad[0]
         raise ConfigError(f"{len(bad)} of the sweep's {len(checked)} jobs are invalid, nothing was run; the first, "
                           f"{' '.join(job)}: {error}")
     return len(checked)
+
+
+def _device_error(result: "RunConfig | ConfigError") -> ConfigError | None:
+    """The ConfigError of a valid job whose backend.device is not on this machine, else None."""
+    if isinstance(result, ConfigError):
+        return None
+    try:
+        check_device_present(result.backend.device)
+    except ConfigError as err:
+        return err
+    return None
 
 
 def _one_line(err: BaseException) -> str:

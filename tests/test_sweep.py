@@ -73,6 +73,17 @@ def test_a_sweep_with_one_invalid_job_is_refused_before_any_job_runs(tmp_path):
     assert not sweep.exists()
 
 
+@pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="needs a machine without CUDA")
+def test_a_gpu_sweep_on_a_machine_without_one_is_refused_before_any_job_runs(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = mppi_run("-m", "backend=warp", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    assert_one_line_cli_error(proc, "mppi-run: invalid configuration: 2 of the sweep's 2 jobs are invalid",
+                              "backend.device='cuda' but this machine has no CUDA device")
+    assert not sweep.exists()  # no job started, so no .hydra-only directory either
+    planned = mppi_run("-m", "backend=warp", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", "--plan", cwd=tmp_path)
+    assert planned.returncode == 0 and planned.stdout.strip().endswith("2 to run"), planned.stderr
+
+
 def test_plan_lists_each_jobs_state_without_running_any(tmp_path):
     sweep = tmp_path / "sweep"
     proc = mppi_run("-m", "sampler=cubic", "seed=0,1", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
