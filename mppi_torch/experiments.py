@@ -209,6 +209,11 @@ def check_sweep_configs(overrides: Sequence[str], devices_present: bool = False)
     Returns the number of jobs checked (0 when the sweep cannot be expanded here: each job is then
     checked when it starts). Raises ConfigError naming the first invalid job and how many there are.
     """
+    return len(_valid_sweep_jobs(overrides, devices_present))
+
+
+def _valid_sweep_jobs(overrides: Sequence[str], devices_present: bool) -> list[tuple[list[str], "RunConfig", Path]]:
+    """sweep_run_configs' (job, RunConfig, run dir) of every job, or check_sweep_configs' ConfigError."""
     checked = list(sweep_run_configs(overrides))
     if devices_present:
         checked = [(job, _device_error(result) or result, run_dir) for job, result, run_dir in checked]
@@ -217,7 +222,7 @@ def check_sweep_configs(overrides: Sequence[str], devices_present: bool = False)
         job, error = bad[0]
         raise ConfigError(f"{len(bad)} of the sweep's {len(checked)} jobs are invalid, nothing was run; the first, "
                           f"{' '.join(job)}: {error}")
-    return len(checked)
+    return checked
 
 
 def _device_error(result: "RunConfig | ConfigError") -> ConfigError | None:
@@ -284,8 +289,7 @@ def job_state(run_dir: Path, resume: bool = True) -> str:
 def sweep_plan(overrides: Sequence[str]) -> str:
     """`mppi-run -m OVERRIDES --plan`: each job's state and directory, then the counts, without
     running anything; ConfigError as check_sweep_configs raises it."""
-    check_sweep_configs(overrides)
-    jobs = list(sweep_run_configs(overrides))
+    jobs = _valid_sweep_jobs(overrides, devices_present=False)  # a GPU sweep is planned on any machine
     if not jobs:
         return "mppi-run --plan: this sweep's jobs cannot be listed here (a glob() sweep); Hydra expands it when it runs"
     states = [job_state(run_dir, run.resume) for _, run, run_dir in jobs]
