@@ -53,6 +53,8 @@ def sampler_label(sampler: SamplerConfig) -> str:
     qualifiers = [] if sampler.noise_mode == "paper" else [sampler.noise_mode]
     if sampler.noise_correlation > 0:
         qualifiers.append(qualifier("noise_correlation", sampler.noise_correlation))
+    if sampler.sigma_scale != 1:
+        qualifiers.append(qualifier("sigma_scale", sampler.sigma_scale))
     return method_label(name, qualifiers)
 
 
@@ -60,7 +62,7 @@ def sampler_label(sampler: SamplerConfig) -> str:
 # magnitudes, ...); the keys that change nothing a run computes are conf/config.yaml's
 # override_dirname.exclude_keys (dirname_excluded_keys).
 RECORDED_ELSEWHERE = frozenset({
-    "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "seed", "num_episodes",
+    "task", "method", "sampler", "sampler.name", "sampler.num_knots", "sampler.noise_mode", "sampler.noise_correlation", "sampler.sigma_scale", "seed", "num_episodes",
     "batch_samplers", "backend", "backend.name", "backend.device", "mppi.num_samples", "mppi.horizon",
     "mppi.temperature", "mppi.weighting", "mppi.nominal_mode", "mppi.assumed_delay_steps", "mppi.delay_sampling",
     "mppi.sample_around", "max_steps", "task.plant_model.cone",
@@ -122,6 +124,7 @@ def result_row(cfg: RunConfig, sampler: SamplerConfig, seed: int, batch_size: in
         "sample_around": cfg.mppi.sample_around if sampler.name != "normal" else "knots",
         "noise_mode": sampler.noise_mode,
         "noise_correlation": sampler.noise_correlation,
+        "sigma_scale": sampler.sigma_scale,
         "max_steps": cfg.max_steps,
         "plant_cone": cfg.task.plant_model.cone,
         "plant_timestep": cfg.task.plant_model.timestep,

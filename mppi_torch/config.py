@@ -121,6 +121,9 @@ class SamplerConfig:
     # knot noise correlated along the horizon, exp(-(dt / ell)^2 / 2) for knots dt control steps
     # apart; 0 = independent knots (the paper). Each knot keeps its sigma; the shape changes.
     noise_correlation: float = 0.0
+    # the knot sigma multiplied by this, on top of noise_mode's factor: sweeps the noise level in one
+    # override (`sampler.sigma_scale=0.5,1,2`) instead of each gait's task.noise_sigma list
+    sigma_scale: float = 1.0
 
 
 @dataclass
@@ -185,7 +188,8 @@ class RunConfig:
 
 
 # settings users look for under another key: where they live
-_KEYS_ELSEWHERE = {"sigma": "task.noise_sigma.<gait> (per gait: in_place, walk, walk_fast, trot; hip, thigh, calf)"}
+_KEYS_ELSEWHERE = {"sigma": "task.noise_sigma.<gait> (per gait: in_place, walk, walk_fast, trot; hip, thigh, calf), "
+                              "or scaled for every gait by sampler.sigma_scale"}
 
 
 def check_overrides(overrides: Sequence[str], groups: Sequence[str] = ()) -> None:
@@ -246,6 +250,10 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
     _check(
         math.isfinite(s.noise_correlation) and s.noise_correlation >= 0,
         f"{key}.noise_correlation={s.noise_correlation} must be a finite length >= 0 in control steps (0: independent knots)",
+    )
+    _check(
+        math.isfinite(s.sigma_scale) and s.sigma_scale > 0,
+        f"{key}.sigma_scale={s.sigma_scale} must be a finite factor > 0 on the knot sigma (1: the task's sigma)",
     )
     _check(s.boundary in SPLINE_BOUNDARY_CONDITIONS, f"{key}.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}")
 

@@ -68,7 +68,7 @@ class _ControllerGroup:
     controller: MPPIController
     rows: torch.Tensor  # (B_g,) long indices into the batch
     generators: list[torch.Generator]
-    noise_scale: float  # 1, or the variance-matching factor of the sampler's basis
+    noise_scale: float  # noise_mode's factor (1, or the basis' variance-matching one) times sigma_scale
 
 
 def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: dict) -> list[_ControllerGroup]:
@@ -76,7 +76,7 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     by_sampler: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
         sc = ep.sampler or cfg.sampler
-        key = (sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary, sc.noise_mode, sc.noise_correlation)
+        key = (sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary, sc.noise_mode, sc.noise_correlation, sc.sigma_scale)
         by_sampler.setdefault(key, []).append(b)
     groups = []
     for rows in by_sampler.values():
@@ -85,7 +85,8 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
         initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), sampler.action_dim), **like)
         controller.reset(initial, len(rows))
         generators = [torch.Generator(device=like["device"]).manual_seed(int(episodes[b].seed)) for b in rows]
-        scale = controller.noise_sampler.noise_scale_for((episodes[rows[0]].sampler or cfg.sampler).noise_mode)
+        chosen = episodes[rows[0]].sampler or cfg.sampler
+        scale = controller.noise_sampler.noise_scale_for(chosen.noise_mode) * chosen.sigma_scale
         groups.append(_ControllerGroup(controller, torch.tensor(rows, device=like["device"]), generators, scale))
     return groups
 

@@ -101,6 +101,20 @@ def test_a_setting_named_in_the_method_label_is_an_axis_of_the_unlabelled_method
     assert swept_axes(df[df["noise_correlation"] > 0]) == []
 
 
+def test_a_sweep_of_the_knot_sigma_scale_is_an_axis_of_the_unscaled_method():
+    rows = [{"task": "stairs", "method": label, "seed": seed, "sigma_scale": scale, "N": 30, "max_steps": 4000,
+             "success": seed < 2 * scale, "failure_reason": "none" if seed < 2 * scale else "timeout",
+             "steps_to_goal": 1000 if seed < 2 * scale else 4000, "steps_run": 1000, "ms_per_iter_mean": 1.0,
+             "ms_per_iter_std": 0.1}
+            for scale, label in ((0.5, "Bezier-cp4 (sigma_scale=0.5)"), (1.0, "Bezier-cp4"), (2.0, "Bezier-cp4 (sigma_scale=2)"))
+            for seed in range(4)]
+    df = pd.DataFrame(rows)
+    assert swept_axes(df) == ["sigma_scale"]
+    s = summarize_axis(df, "sigma_scale", n_boot=50)
+    assert list(zip(s["sigma_scale"], s["method"])) == [(0.5, "Bezier-cp4"), (1.0, "Bezier-cp4"), (2.0, "Bezier-cp4")]
+    np.testing.assert_allclose(s["success_pct"], [25.0, 50.0, 100.0])
+
+
 def test_methods_run_at_one_correlation_length_are_levels_of_the_figure(tmp_path):
     rows = []
     for ell, label in ((0.0, "Normal"), (6.5, "Normal (noise_correlation=6.5)"), (13.0, "Normal (noise_correlation=13)"),

@@ -46,6 +46,8 @@ def test_defaults_are_the_papers_settings():
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
         ("task.planner_model.solver=pgs", r"solver='pgs'; valid: \['newton', 'cg'\]"),
         ("sampler.noise_correlation=-2", r"sampler.noise_correlation=-2.0 must be a finite length >= 0"),
+        ("sampler.sigma_scale=0", r"sampler.sigma_scale=0.0 must be a finite factor > 0 on the knot sigma"),
+        ("sampler.sigma_scale=-2", r"sampler.sigma_scale=-2.0 must be a finite factor > 0"),
         ("mppi.assumed_delay_steps=-1", r"mppi.assumed_delay_steps=-1 must be an integer >= 0"),
         ("mppi.assumed_delay_steps=40", r"mppi.assumed_delay_steps=40 must be >= 0 and below mppi.horizon H=40"),
         ("mppi.delay_sampling=later", r"mppi.delay_sampling='later'; valid: \['horizon', 'after_sent'\]"),
@@ -105,7 +107,7 @@ def run_cli(*args, cwd):
         (["method=cubic_k44"], "Available options in 'method'"),
         (["experiment=papr"], "Available options in 'experiment'"),
         (["task=task_schema"], "Could not find 'task/task_schema'"),  # the typed schema is not a task
-        (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['boundary', 'name', 'noise_correlation', 'noise_mode', 'num_knots']; did you mean 'sampler.num_knots'?"),
+        (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['boundary', 'name', 'noise_correlation', 'noise_mode', 'num_knots', 'sigma_scale']; did you mean 'sampler.num_knots'?"),
         (["-m", "mppi.horizn=40,44"], "mppi has no 'horizn'"),
         (["sampler.sigma=-1"], "sigma is set by task.noise_sigma.<gait>"),
         (["sampler=bezier", "method=cubic_k8"], "method=cubic_k8 sets the sampler and would override sampler=bezier"),

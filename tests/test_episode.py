@@ -101,6 +101,38 @@ def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
     assert result.metrics.steps_run == 30 and result.metrics.jerk_rms > 0 and result.metrics.foot_slip >= 0
 
 
+def test_sigma_scale_multiplies_the_knot_noise_of_every_gait_and_labels_the_method():
+    from mppi_torch.app import sampler_label
+    from mppi_torch.episode import EpisodeSpec, _controller_groups
+
+    like = dict(device="cpu", dtype=torch.float64)
+    cfg = compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched", "sampler.sigma_scale=2"])
+    (group,) = _controller_groups(cfg, [EpisodeSpec(0)], like)
+    (matched,) = _controller_groups(compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched"]),
+                                    [EpisodeSpec(0)], like)
+    assert group.noise_scale == pytest.approx(2 * matched.noise_scale)  # on top of noise_mode's factor
+    assert sampler_label(cfg.sampler) == "Bezier-cp4 (matched, sigma_scale=2)"
+    # the same seed draws the same knot noise, twice as large
+    sigma = torch.full((1, group.controller.sampler.action_dim), 0.1, dtype=torch.float64)
+    noise = [g.controller.sample(g.generators, sigma * g.noise_scale).noise for g in (group, matched)]
+    torch.testing.assert_close(noise[0], 2 * noise[1])
+    # a batch that mixes scales keeps them apart, one controller each
+    plain = dataclasses.replace(cfg.sampler, sigma_scale=1.0)
+    groups = _controller_groups(cfg, [EpisodeSpec(0), EpisodeSpec(0, plain)], like)
+    assert sorted(g.noise_scale / matched.noise_scale for g in groups) == pytest.approx([1.0, 2.0])
+
+
+def test_sigma_scale_2_runs_the_episode_of_each_gaits_sigma_doubled():
+    doubled = ["task.noise_sigma.in_place=[0.12,0.2,0.2]", "task.noise_sigma.walk=[0.12,0.2,0.2]",
+               "task.noise_sigma.walk_fast=[0.12,0.2,0.2]", "task.noise_sigma.trot=[0.12,0.4,0.4]"]
+    base = SHORT + ["sampler=bezier", "sampler.num_knots=4", "mppi.sample_around=nominal"]
+    (scaled,) = run_episodes(compose_config(base + ["sampler.sigma_scale=2"]), [3])
+    (by_gait,) = run_episodes(compose_config(base + doubled), [3])
+    np.testing.assert_array_equal(scaled.trace["ctrl"], by_gait.trace["ctrl"])
+    (plain,) = run_episodes(compose_config(base), [3])
+    assert not np.array_equal(plain.trace["ctrl"], scaled.trace["ctrl"])  # the noise level reaches the plant
+
+
 def test_correlated_knot_noise_reaches_the_sampler_and_labels_the_method():
     from mppi_torch.app import sampler_label
     from mppi_torch.episode import EpisodeSpec, _controller_groups

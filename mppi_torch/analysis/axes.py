@@ -32,10 +32,11 @@ AXES = {
     "plant_timestep": "plant timestep (s)",
     "contact_solref": "plant contact solref (timeconst/dampratio)",
     "noise_correlation": "noise correlation length (control steps)",
+    "sigma_scale": "knot sigma scale",
 }
 # axes whose value the method's label also carries ("Normal (noise_correlation=13)", see
 # mppi_torch.labels): against the axis, the points of one method are those of its label without it
-LABELLED_AXES = ("noise_correlation",)
+LABELLED_AXES = ("noise_correlation", "sigma_scale")
 SMOOTHNESS = {
     "action_rate": "action rate (rad/step)",
     "jerk_rms": "jerk RMS (rad/s^3)",

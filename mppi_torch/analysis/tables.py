@@ -74,6 +74,7 @@ STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighti
 # sweeps puts them on the same axis.
 DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
     "noise_correlation": SamplerConfig.noise_correlation,
+    "sigma_scale": SamplerConfig.sigma_scale,
     "assumed_delay_steps": MPPISettings.assumed_delay_steps,
     "delay_sampling": "horizon",  # what a delay-aware planner did before the setting existed, whatever the default
     "sample_around": MPPISettings.sample_around,
@@ -235,7 +236,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 # runs Normal (which has no knots) once per knot count: counting both would double its weight.
 EPISODE_IDENTITY = (
     "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "noise_correlation",
-    "max_steps", "plant_cone", "plant_timestep", "control_period", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
+    "sigma_scale", "max_steps", "plant_cone", "plant_timestep", "control_period", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
     "payload_mass", "action_delay_steps", "contact_solref", "assumed_delay_steps", "delay_sampling",
     "sample_around",
 )
