@@ -5,6 +5,11 @@ import sys
 from pathlib import Path
 
 
+# twice the default knot sigma of every gait, as the committed twice-the-sigma runs set it
+SIGMA_X2 = ["task.noise_sigma.in_place=[0.12,0.2,0.2]", "task.noise_sigma.walk=[0.12,0.2,0.2]",
+            "task.noise_sigma.walk_fast=[0.12,0.2,0.2]", "task.noise_sigma.trot=[0.12,0.4,0.4]"]
+
+
 def assert_one_line_cli_error(proc, prefix: str, needle: str, code: int = 2) -> None:
     """A command-line tool rejected bad input cleanly: exit code, one stderr line, no traceback."""
     assert proc.returncode == code

@@ -9,7 +9,7 @@ import numpy as np
 import torch
 import pandas as pd
 import pytest
-from conftest import batched_and_alone
+from conftest import SIGMA_X2, batched_and_alone
 
 from mppi_torch.app import compose_config
 from mppi_torch.episode import run_episodes
@@ -123,11 +123,9 @@ def test_sigma_scale_multiplies_the_knot_noise_of_every_gait_and_labels_the_meth
 
 
 def test_sigma_scale_2_runs_the_episode_of_each_gaits_sigma_doubled():
-    doubled = ["task.noise_sigma.in_place=[0.12,0.2,0.2]", "task.noise_sigma.walk=[0.12,0.2,0.2]",
-               "task.noise_sigma.walk_fast=[0.12,0.2,0.2]", "task.noise_sigma.trot=[0.12,0.4,0.4]"]
     base = SHORT + ["sampler=bezier", "sampler.num_knots=4", "mppi.sample_around=nominal"]
     (scaled,) = run_episodes(compose_config(base + ["sampler.sigma_scale=2"]), [3])
-    (by_gait,) = run_episodes(compose_config(base + doubled), [3])
+    (by_gait,) = run_episodes(compose_config(base + SIGMA_X2), [3])
     np.testing.assert_array_equal(scaled.trace["ctrl"], by_gait.trace["ctrl"])
     (plain,) = run_episodes(compose_config(base), [3])
     assert not np.array_equal(plain.trace["ctrl"], scaled.trace["ctrl"])  # the noise level reaches the plant

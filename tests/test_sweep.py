@@ -11,7 +11,7 @@ import warnings
 from pathlib import Path
 
 import pytest
-from conftest import assert_one_line_cli_error
+from conftest import SIGMA_X2, assert_one_line_cli_error
 
 from mppi_torch.analysis import load_runs, summarize
 from mppi_torch.app import dirname_excluded_keys, variant_label
@@ -57,10 +57,6 @@ def test_the_longest_job_dirname_is_the_one_hydra_would_make():
     assert longest_job_dirname(["task=glob(*)", "seed=1"]) == "seed=1,task=glob(*)"
     names = [path.name for _, path in experiment_jobs("robustness", ["seed=0,1"])]
     assert longest_job_dirname(["experiment=robustness", "seed=0,1"]) == max(names, key=len)
-
-
-SIGMA_X2 = ["task.noise_sigma.in_place=[0.12,0.2,0.2]", "task.noise_sigma.walk=[0.12,0.2,0.2]",
-            "task.noise_sigma.walk_fast=[0.12,0.2,0.2]", "task.noise_sigma.trot=[0.12,0.4,0.4]"]
 
 
 def test_a_sweep_with_one_invalid_job_is_refused_before_any_job_runs(tmp_path):
