@@ -37,8 +37,8 @@ def record_cuda_variants() -> tuple[set, Callable[[], None]]:
 
 def run_tasks(tasks: list[str], samples: int, horizon: int, steps: int) -> None:
     """A few batched control steps of each task on the Warp backend (here: Warp's CPU device)."""
-    from mppi_torch.app import compose_config
-    from mppi_torch.config import SamplerConfig
+    from mppi_torch.compose import compose_config
+    from mppi_torch.compose import sampler_config
     from mppi_torch.episode import EpisodeSpec, build_backend, run_episodes
 
     for task in tasks:
@@ -48,7 +48,7 @@ def run_tasks(tasks: list[str], samples: int, horizon: int, steps: int) -> None:
             f"mppi.horizon={horizon}", "disturbance.push_impulse=2", "disturbance.push_interval_steps=1",
             "disturbance.push_duration_steps=1",
         ])
-        specs = [EpisodeSpec(0, SamplerConfig("cubic", 4)), EpisodeSpec(1, SamplerConfig("normal", None))]
+        specs = [EpisodeSpec(0, sampler_config("cubic", num_knots=4)), EpisodeSpec(1, sampler_config("normal", num_knots=None))]
         backend, plant = build_backend(cfg, len(specs), seeds=[0, 1])
         run_episodes(cfg, specs, backend=backend, plant=plant)
         backend.raw_rollout_throughput(1)

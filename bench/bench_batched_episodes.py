@@ -17,12 +17,12 @@ import numpy as np
 import torch
 from timing import keep_warp_logs_off_stdout
 
-from mppi_torch.app import compose_config
-from mppi_torch.config import SamplerConfig
+from mppi_torch.compose import compose_config
+from mppi_torch.compose import sampler_config
 from mppi_torch.episode import EpisodeSpec, build_backend, run_episodes
 
-PAPER_METHODS = [SamplerConfig("normal", None), SamplerConfig("cubic", 4), SamplerConfig("cubic", 8),
-                 SamplerConfig("bezier", 4), SamplerConfig("linear", 10)]
+PAPER_METHODS = [sampler_config("normal", num_knots=None), sampler_config("cubic", num_knots=4), sampler_config("cubic", num_knots=8),
+                 sampler_config("bezier", num_knots=4), sampler_config("linear", num_knots=10)]
 
 
 def main() -> None:

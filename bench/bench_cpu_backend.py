@@ -23,7 +23,7 @@ import numpy as np
 import torch
 from mujoco import rollout as mj_rollout
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.sim.models import build_model

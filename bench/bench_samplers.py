@@ -16,7 +16,7 @@ import json
 import torch
 from timing import median_seconds
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.config import ConfigError
 from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController

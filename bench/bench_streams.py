@@ -24,7 +24,7 @@ import torch
 from rollout_inputs import rollout_inputs
 from timing import keep_warp_logs_off_stdout, median_seconds
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.sim.models import build_model
 
 TASKS = ("walk_straight", "stairs", "big_box")

@@ -15,7 +15,9 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-from mppi_torch.app import compose_config, dirname_excluded_keys, execute, variant_label
+from mppi_torch.compose import compose_config
+from mppi_torch.jobs import execute
+from mppi_torch.rows import DIRNAME_EXCLUDED_KEYS, variant_label
 from mppi_torch.config import ConfigError
 from mppi_torch.experiments import experiment_jobs
 from mppi_torch.sim.cuda_sections import own_stream
@@ -28,7 +30,7 @@ def main() -> None:
         raise SystemExit(__doc__)
     try:
         jobs = [job for name in experiments for job in experiment_jobs(name, extra)]
-        excluded = dirname_excluded_keys()
+        excluded = DIRNAME_EXCLUDED_KEYS
         runs = [(compose_config(overrides), out, variant_label(overrides, excluded)) for overrides, out in jobs]  # all validated before any starts
     except ConfigError as error:
         raise SystemExit(f"run_experiments_together: {error}") from None

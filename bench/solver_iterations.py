@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 import torch
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_sampler
 from mppi_torch.sim.models import build_model
 

@@ -27,7 +27,7 @@ from collections import Counter
 
 import torch
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.sim.models import build_model
 from mppi_torch.versions import installed_versions
 

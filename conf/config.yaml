@@ -3,6 +3,7 @@
 #   mppi-run -m experiment=paper            (the paper's grid as a Hydra multirun)
 defaults:
   - run_schema
+  - run_dirnames             # hydra.job.config.override_dirname.exclude_keys (mppi_torch.rows)
   - task: walk_straight
   - sampler: cubic
   - backend: cpu
@@ -10,32 +11,14 @@ defaults:
   - method: null               # e.g. method=cubic_k8: the paper's named methods
   - experiment: null           # e.g. experiment=paper: a whole study
 
-seed: 0
-max_steps: 4000
-num_episodes: 1
-sweep_name: default
-resume: true
-
-mppi:
-  num_samples: 30
-  horizon: 40
-  temperature: 0.1
-  weighting: minmax      # reference code: min-max normalised costs; 'softmax' = paper eq. 3 on raw costs
-  nominal_mode: trajectory
-  assumed_delay_steps: 0 # the plant delay (control steps) the planner plans around; 0 = none, the paper
-  # (it plans only H - d steps past the actions already sent: lengthen the horizon by d to keep H's reach)
-  delay_sampling: horizon # with a delay assumed: knots over all H steps, or 'after_sent' (from the last action sent on)
-  sample_around: knots   # the noise perturbs the curve through the knots read off the nominal (paper), or 'nominal' itself
+# every other setting (seed, max_steps, mppi.*, disturbance.*) has its default in the typed schema,
+# mppi_torch/config.py (RunConfig); set it on the command line, e.g. mppi.num_samples=64
 
 hydra:
   job:
     chdir: false
-    config:
-      override_dirname:
-        # keys that do not change what a run computes stay out of its directory name
-        exclude_keys: [progress, sweep_name, resume, save_trace, checkpoint_every_s, backend.nthread, experiment, hydra.sweep.dir]
   run:
-    dir: runs/single/${now:%Y-%m-%d}/${now:%H-%M-%S}_${task.name}_${sampler.name}_seed${seed}
+    dir: runs/single/${now:%Y-%m-%d}/${now:%H-%M-%S}_${task.name}_${hydra:runtime.choices.sampler}_seed${seed}
   sweep:
     # deterministic, so rerunning a killed sweep finds (and skips) its finished runs
     dir: runs/sweeps/${sweep_name}

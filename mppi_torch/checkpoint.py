@@ -1,8 +1,7 @@
 """Checkpoints of a batch of episodes in flight, so that a killed long job resumes where it was.
 
-A lockstep batch runs until its last episode ends (up to max_steps control steps), which on a
-GPU machine with a 10-minute call limit, or a cluster job with a wall-clock limit, can be longer
-than one process lives. A checkpoint holds everything the control loop carries from one step to
+A lockstep batch runs until its last episode ends (up to max_steps control steps), which under a
+cluster job's or a shared machine's wall-clock limit can be longer than one process lives. A checkpoint holds everything the control loop carries from one step to
 the next: the plant's physics state, each controller's nominal and generator states, the
 tracker's progress, the disturbance streams, and the trace so far. It is written atomically and
 tagged with a fingerprint of the job, so a checkpoint of another job is never resumed.
@@ -23,17 +22,17 @@ from typing import Any, Sequence
 
 import torch
 
+from .config import BOOKKEEPING_KEYS
 from .io import atomic_write
 
 CHECKPOINT_NAME = "checkpoint.pt"
 FORMAT_VERSION = 1
-# fields of RunConfig that do not change what a job computes
-_NOT_FINGERPRINTED = ("progress", "save_trace", "output_dir", "resume", "checkpoint_every_s", "sweep_name")
 
 
 def job_fingerprint(cfg: Any, episodes: Sequence[Any]) -> str:
-    """sha256 of the run config (minus bookkeeping fields) and the episode list."""
-    fields = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg) if f.name not in _NOT_FINGERPRINTED}
+    """sha256 of the run config (minus its top-level bookkeeping fields, config.BOOKKEEPING_KEYS) and
+    the episode list."""
+    fields = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg) if f.name not in BOOKKEEPING_KEYS}
     text = repr(sorted(fields.items())) + repr(list(episodes))
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -59,12 +58,6 @@ def load_checkpoint(path: str | os.PathLike, fingerprint: str) -> dict[str, Any]
         warnings.warn(f"ignoring checkpoint {path}: it belongs to another job (config or episodes differ)", stacklevel=2)
         return None
     return payload
-
-
-def require_shape(what: str, saved: Sequence[int], expected: Sequence[int]) -> None:
-    """Refuse a checkpointed array whose shape does not fit this batch, naming both shapes."""
-    if tuple(saved) != tuple(expected):
-        raise ValueError(f"checkpointed {what} has shape {tuple(saved)}, this batch needs {tuple(expected)}")
 
 
 def generator_states(generators: Sequence[torch.Generator]) -> list[torch.Tensor]:

@@ -21,6 +21,11 @@ SCENES = ("flat", "stairs", "big_box")
 CONES = ("pyramidal", "elliptic")
 SOLVERS = ("newton", "cg")  # the two constraint solvers MuJoCo Warp implements
 BACKENDS = ("cpu", "warp")
+# Config keys that change nothing a run computes (progress, bookkeeping, thread counts): kept out of
+# a job's checkpoint fingerprint and out of its run directory's name (mppi_torch.rows)
+BOOKKEEPING_KEYS: tuple[str, ...] = (
+    "progress", "save_trace", "output_dir", "resume", "checkpoint_every_s", "sweep_name", "backend.nthread",
+)
 
 
 class ConfigError(ValueError):
@@ -110,11 +115,15 @@ class TaskConfig:
 
 @dataclass
 class SamplerConfig:
-    name: str = "cubic"
-    # knots / control points / waypoints; ignored by 'normal' (K = H), so that one task x sampler x K
-    # sweep can hold it: the report counts its repeated episodes once (analysis.load_runs)
+    """A sampling strategy and its noise settings (conf/sampler/*.yaml: one file per strategy)."""
+
+    # the strategy class, a mppi_torch.samplers.Sampler subclass, by module path (Hydra's _target_)
+    _target_: str = "mppi_torch.samplers.CubicSplineSampler"
+    # knots / control points / waypoints; ignored by a strategy with a knot per step (Normal, K = H),
+    # so that one task x sampler x K sweep can hold it: the report counts its repeated episodes once
     num_knots: Optional[int] = 4
-    boundary: str = "not-a-knot"  # cubic spline end condition
+    # the strategy's own constructor arguments (CubicSpline: boundary, its end condition)
+    params: Dict[str, Any] = field(default_factory=dict)
     # "paper": sigma as configured; "matched": knot sigma scaled so the horizon-averaged per-step
     # control variance equals the Normal sampler's (tells a structure effect from a noise-level one)
     noise_mode: str = "paper"
@@ -134,22 +143,72 @@ class BackendConfig:
     dtype: str = "float64"
 
 
+WEIGHTINGS = ("softmax", "minmax")
+NOMINAL_MODES = ("trajectory", "knots")
+# where a delay-aware planner's knots lie: over the whole horizon, the steps already sent then
+# overwritten; or over the steps from the last action sent on, that
+# knot held, so every sample continues from what the plant will apply
+DELAY_SAMPLINGS = ("horizon", "after_sent")
+# what a trajectory-mode sample perturbs: the curve through the knots read off the nominal (the
+# paper), or the nominal itself (Sampler.perturb); they differ where the basis does not reproduce
+# the nominal from its knots -- Bezier always, the others once the warm start has shifted it
+SAMPLE_AROUND = ("knots", "nominal")
+
+
+
+
+def check_temperature(temperature: float, prefix: str = "") -> None:
+    """ValueError unless the MPPI temperature lambda is a finite number > 0."""
+    if not 0 < temperature < math.inf:
+        raise ValueError(f"{prefix}temperature lambda={temperature} must be a finite number > 0")
+
+
 @dataclass
-class MPPISettings:
+class MPPIConfig:
+    """The MPPI controller's settings (mppi_torch.mppi.MPPIController); the defaults are the paper's."""
+
     num_samples: int = 30
-    horizon: int = 40
     temperature: float = 0.1
     weighting: str = "minmax"
     nominal_mode: str = "trajectory"
-    # the plant's action delay (control steps) the planner plans around: the first steps of each
-    # plan are the actions already sent (MPPIController); 0 = the paper's planner
+    # the plant's actuation delay in control steps as the planner knows it (0: the paper's planner,
+    # which assumes none); see MPPIController
     assumed_delay_steps: int = 0
-    # with a delay assumed, where the sampler's knots lie (mppi_torch.mppi.DELAY_SAMPLINGS):
-    # 'horizon' over all H steps, 'after_sent' from the last action sent on, continuing from it
-    delay_sampling: str = "horizon"
-    # what the knot noise perturbs (mppi_torch.mppi.SAMPLE_AROUND): 'knots', the curve through the knots
-    # read off the nominal (the paper); 'nominal', the nominal trajectory itself
-    sample_around: str = "knots"
+    delay_sampling: str = "horizon"  # one of DELAY_SAMPLINGS; read only when assumed_delay_steps > 0
+    sample_around: str = "knots"  # one of SAMPLE_AROUND; 'nominal' needs nominal_mode 'trajectory'
+
+    @classmethod
+    def from_settings(cls, settings) -> "MPPIConfig":
+        """The controller's part of a run's `mppi` settings (MPPISettings: the same fields, plus H)."""
+        return cls(**{f.name: getattr(settings, f.name) for f in dataclasses.fields(cls)})
+
+    def validate(self, prefix: str = "") -> None:
+        """Raise ValueError naming the bad value and the valid choices; prefix names the settings
+        in the message as the caller knows them (``mppi.`` for a run's config)."""
+        from .samplers.bases import is_integer
+
+        p = prefix
+        if not is_integer(self.num_samples) or self.num_samples < 1:
+            raise ValueError(f"{p}num_samples N={self.num_samples} must be an integer >= 1")
+        check_temperature(self.temperature, p)
+        for name, valid in (("weighting", WEIGHTINGS), ("nominal_mode", NOMINAL_MODES),
+                            ("delay_sampling", DELAY_SAMPLINGS), ("sample_around", SAMPLE_AROUND)):
+            if getattr(self, name) not in valid:
+                raise ValueError(f"{p}{name}={getattr(self, name)!r}; valid: {list(valid)}")
+        if not is_integer(self.assumed_delay_steps) or self.assumed_delay_steps < 0:
+            raise ValueError(f"{p}assumed_delay_steps={self.assumed_delay_steps} must be an integer >= 0")
+        # the committed actions are steps of the nominal trajectory, and in knot space the nominal is its knots
+        for name, off in (("assumed_delay_steps", 0), ("sample_around", "knots")):
+            value = getattr(self, name)
+            if value != off and self.nominal_mode != "trajectory":
+                raise ValueError(f"{p}{name}={value!r} needs {p}nominal_mode='trajectory', got {self.nominal_mode!r}")
+
+
+@dataclass
+class MPPISettings(MPPIConfig):
+    """A run's `mppi` settings: the controller's, and the horizon H its sampler is built over."""
+
+    horizon: int = 40
 
 
 @dataclass
@@ -228,23 +287,17 @@ def check_overrides(overrides: Sequence[str], groups: Sequence[str] = ()) -> Non
             node = optional[0] if typing.get_origin(hint_type) is typing.Union and len(optional) == 1 else hint_type
 
 
-def register_schemas() -> None:
-    """Put the schemas into Hydra's ConfigStore (called by the app, not at import)."""
-    from hydra.core.config_store import ConfigStore
-
-    store = ConfigStore.instance()
-    # one node types the whole run (its task, sampler, backend fields are the typed groups); a
-    # schema stored inside a group would be offered, and accepted, as one of the group's options
-    store.store(name="run_schema", node=RunConfig)
-
-
 def _check_sampler(key: str, s: Any, horizon: int) -> None:
-    """The checks of one sampler config, `key` naming it in the messages ('sampler', 'batch_samplers[0]')."""
-    from .samplers import NOISE_SCALE_MODES, SAMPLER_NAMES, SPLINE_BOUNDARY_CONDITIONS
+    """The checks of one sampler config, `key` naming it in the messages ('sampler', 'batch_samplers[0]'):
+    its class is built once over H steps, so a plug-in's own checks of its params apply too."""
+    from .samplers import NOISE_SCALE_MODES, make_sampler, sampler_class
 
-    _check(s.name in SAMPLER_NAMES, f"{key}.name={s.name!r}; valid: {list(SAMPLER_NAMES)}")
-    if s.name != "normal":
-        _check(s.num_knots is not None, f"{key} {s.name!r} needs {key}.num_knots (2 <= K <= H={horizon})")
+    try:
+        cls = sampler_class(s._target_)
+    except ValueError as err:
+        raise ConfigError(f"{key}._target_: {err}") from None
+    if not cls.one_knot_per_step:
+        _check(s.num_knots is not None, f"{key} {cls.name!r} needs {key}.num_knots (2 <= K <= H={horizon})")
         _check(2 <= s.num_knots <= horizon, f"{key}.num_knots K={s.num_knots} must satisfy 2 <= K <= H={horizon}")
     _check(s.noise_mode in NOISE_SCALE_MODES, f"{key}.noise_mode={s.noise_mode!r}; valid: {list(NOISE_SCALE_MODES)}")
     _check(
@@ -255,13 +308,18 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
         math.isfinite(s.sigma_scale) and s.sigma_scale > 0,
         f"{key}.sigma_scale={s.sigma_scale} must be a finite factor > 0 on the knot sigma (1: the task's sigma)",
     )
-    _check(s.boundary in SPLINE_BOUNDARY_CONDITIONS, f"{key}.boundary={s.boundary!r}; valid: {list(SPLINE_BOUNDARY_CONDITIONS)}")
+    try:
+        make_sampler(s._target_, horizon, [0.0], [-1.0], [1.0], num_knots=s.num_knots,
+                     noise_correlation=s.noise_correlation, **dict(s.params or {}))
+    except TypeError as err:  # a parameter the class does not take
+        raise ConfigError(f"{key}.params={dict(s.params or {})} do not fit {cls.__name__}: {err}") from None
+    except ValueError as err:
+        raise ConfigError(f"{key} ({cls.__name__}): {err}") from None
 
 
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
-    from .mppi import MPPIConfig
 
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi

@@ -22,7 +22,7 @@ from .config import RunConfig, SamplerConfig, check_device_present
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
-from .samplers import Sampler, make_sampler
+from .samplers import Sampler, build_from_config, sampler_class
 from .sim.base import Plant, RolloutBackend
 from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.disturbances import DisturbanceConfig, DisturbedPlant, perturb_plant_model
@@ -51,14 +51,17 @@ class EpisodeSpec:
 
 def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> Sampler:
     """A sampler with the first waypoint's gait noise and the Go1 actuator limits."""
-    sc = sampler_cfg or cfg.sampler
     first_gait = cfg.task.waypoints[0].gait
     sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), len(CTRL_MIN))
-    sampler = make_sampler(
-        sc.name, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX,
-        num_knots=sc.num_knots, boundary=sc.boundary, noise_correlation=sc.noise_correlation,
-    )
+    sampler = build_from_config(sampler_cfg or cfg.sampler, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX)
     return sampler.to(device=cfg.backend.device, dtype=DTYPES[cfg.backend.dtype])
+
+
+def _sampler_key(sc: SamplerConfig) -> tuple:
+    """What makes two episodes' samplers the same (they then share one controller)."""
+    per_step = sampler_class(sc._target_).one_knot_per_step
+    return (sc._target_, None if per_step else sc.num_knots, tuple(sorted((sc.params or {}).items())), sc.noise_mode,
+            sc.noise_correlation, sc.sigma_scale)
 
 
 @dataclass
@@ -75,9 +78,7 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     mppi = MPPIConfig.from_settings(cfg.mppi)
     by_sampler: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
-        sc = ep.sampler or cfg.sampler
-        key = (sc.name, sc.num_knots if sc.name != "normal" else None, sc.boundary, sc.noise_mode, sc.noise_correlation, sc.sigma_scale)
-        by_sampler.setdefault(key, []).append(b)
+        by_sampler.setdefault(_sampler_key(ep.sampler or cfg.sampler), []).append(b)
     groups = []
     for rows in by_sampler.values():
         sampler = build_sampler(cfg, episodes[rows[0]].sampler)

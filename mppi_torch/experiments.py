@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 from omegaconf import OmegaConf
 
-from .app import CONF_DIR
-from .config import ConfigError, check_device_present, register_schemas
+from .compose import CONF_DIR, config_groups, register_configs, to_run_config
+from .config import ConfigError, check_device_present
+from .rows import DIRNAME_EXCLUDED_KEYS
 
 if TYPE_CHECKING:
     from .config import RunConfig
@@ -66,7 +67,7 @@ def experiment_jobs(experiment: str, extra: Sequence[str] = ()) -> list[tuple[li
         raise ConfigError(f"experiment={experiment!r} is not in conf/experiment/; choose from {experiment_names()}")
     extra_parsed = _parsed(extra)
     plain = [o.input_line for o in extra_parsed if not o.is_sweep_override()]
-    register_schemas()  # the composed config's defaults name the typed schema
+    register_configs()  # the composed config's defaults name the typed schema
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         cfg = compose("config", overrides=[f"experiment={experiment}", *plain], return_hydra_config=True)
     # the experiment's sweep, then the command line's, as Hydra's BasicSweeper reads them: a key given
@@ -96,8 +97,6 @@ def longest_job_dirname(overrides: Sequence[str]) -> str:
     its jobs (conf/config.yaml's hydra.sweep.subdir: Hydra's override_dirname, the sorted
     `key=value` overrides but the excluded keys, comma-joined); with `experiment=NAME`, over the
     jobs of `experiment_jobs`. '' when a `hydra.sweep.subdir` override names the directories."""
-    from .app import dirname_excluded_keys
-
     plain = [o for o in overrides if not o.startswith("-")]
     parsed = _parsed(plain)
     if any(o.get_key_element() == "hydra.sweep.subdir" for o in parsed):
@@ -108,7 +107,7 @@ def longest_job_dirname(overrides: Sequence[str]) -> str:
         names = [path.name for _, path in experiment_jobs(experiment.get_value_element_as_str(), others)]
         return max(names, key=lambda name: len(name.encode()), default="")
     # the longest value of each key makes the longest name: no need to expand the product
-    return _dirname([_longest_part(o) for o in parsed], set(dirname_excluded_keys()))
+    return _dirname([_longest_part(o) for o in parsed], set(DIRNAME_EXCLUDED_KEYS))
 
 
 def _longest_part(override) -> str:
@@ -173,12 +172,10 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
     from omegaconf import open_dict
     from omegaconf.errors import OmegaConfBaseException
 
-    from .app import config_groups, to_run_config
-
     hydra_overrides = [o for o in overrides if not o.startswith("-") and o.split("=", 1)[0].lstrip("+~").startswith("hydra")]
     jobs = sweep_jobs(overrides) or []
     groups = set(config_groups())
-    register_schemas()
+    register_configs()
     composed: dict[tuple[str, ...], Any] = {}
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         for job in jobs:
@@ -253,17 +250,15 @@ def _is_group_choice(override: str, groups: set[str]) -> bool:
 
 
 def _with_values(cfg, values: Sequence[str]):
-    """A copy of a composed config with `key=value` overrides applied as Hydra applies them after
-    composing (its ConfigLoaderImpl); None where this Hydra does not offer that step."""
-    try:
-        from hydra._internal.config_loader_impl import ConfigLoaderImpl
-    except ImportError:
-        return None
-    apply = getattr(ConfigLoaderImpl, "_apply_overrides_to_config", None)
-    if apply is None:
+    """A copy of a composed config with plain `key=value` overrides applied as Hydra applies them
+    after composing (OmegaConf.update with merge); None when one adds or deletes a key (`+k=v`, `~k`),
+    which the caller then leaves to a whole composition."""
+    parsed = _parsed(values)
+    if any(o.is_add() or o.is_delete() or o.is_force_add() for o in parsed):
         return None
     job_cfg = copy.deepcopy(cfg)  # the composition is shared by the jobs that choose the same groups
-    apply(_parsed(values), job_cfg)
+    for override in parsed:
+        OmegaConf.update(job_cfg, override.key_or_group, override.value(), merge=True)
     return job_cfg
 
 
@@ -271,16 +266,16 @@ JOB_STATES = ("finished", "crashed", "in flight", "to run")
 
 
 def job_state(run_dir: Path, resume: bool = True) -> str:
-    """What `mppi-run` does with a job's directory (see app.execute): one of JOB_STATES.
+    """What `mppi-run` does with a job's directory (see jobs.execute): one of JOB_STATES.
 
     finished: results.json with an episode (skipped); crashed: only crash rows (run again);
     in flight: a checkpoint of a killed run (continued from it); to run: nothing yet, or resume=false.
     """
-    from .app import _crash_error
+    from .jobs import crash_error
 
     results = run_dir / "results.json"
     if resume and results.exists():
-        return "finished" if _crash_error(results) is None else "crashed"
+        return "finished" if crash_error(results) is None else "crashed"
     if resume and (run_dir / "checkpoint.pt").exists():
         return "in flight"
     return "to run"

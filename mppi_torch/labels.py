@@ -69,3 +69,18 @@ def without_qualifier(label: str, key: str) -> str:
     name, have, variant = _parts(label)
     kept = [q for q in have if not q.startswith(f"{key}=")]
     return label if kept == have else method_label(name, kept) + variant
+
+
+def sampler_label(sampler) -> str:
+    """The method name of a `SamplerConfig`: its strategy's label (`Sampler.label_for`, e.g.
+    'CubicSpline-k4') with the noise settings that differ from the paper's as qualifiers."""
+    from .samplers import sampler_class
+
+    cls = sampler_class(sampler._target_)
+    name = cls.label_for(None if cls.one_knot_per_step else sampler.num_knots, **dict(sampler.params or {}))
+    qualifiers = [] if sampler.noise_mode == "paper" else [sampler.noise_mode]
+    if sampler.noise_correlation > 0:
+        qualifiers.append(qualifier("noise_correlation", sampler.noise_correlation))
+    if sampler.sigma_scale != 1:
+        qualifiers.append(qualifier("sigma_scale", sampler.sigma_scale))
+    return method_label(name, qualifiers)

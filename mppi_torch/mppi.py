@@ -7,30 +7,13 @@ Shapes: B controllers, N samples, H horizon, K knots, m action dimensions.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
 from typing import Sequence
 
 import torch
 
-from .checkpoint import require_shape
-from .samplers import SampleBatch, Sampler, is_integer
-
-WEIGHTINGS = ("softmax", "minmax")
-NOMINAL_MODES = ("trajectory", "knots")
-# where a delay-aware planner's knots lie: over the whole horizon, the steps already sent then
-# overwritten (session 25's planner); or over the steps from the last action sent on, that
-# knot held, so every sample continues from what the plant will apply
-DELAY_SAMPLINGS = ("horizon", "after_sent")
-# what a trajectory-mode sample perturbs: the curve through the knots read off the nominal (the
-# paper), or the nominal itself (Sampler.perturb); they differ where the basis does not reproduce
-# the nominal from its knots -- Bezier always, the others once the warm start has shifted it
-SAMPLE_AROUND = ("knots", "nominal")
-
-
-def _check_temperature(temperature: float, prefix: str = "") -> None:
-    if not 0 < temperature < math.inf:
-        raise ValueError(f"{prefix}temperature lambda={temperature} must be a finite number > 0")
-
+from .config import DELAY_SAMPLINGS, NOMINAL_MODES, SAMPLE_AROUND, WEIGHTINGS, MPPIConfig, check_temperature
+from .shapes import require_shape
+from .samplers import SampleBatch, Sampler
 
 def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "softmax") -> torch.Tensor:
     """Importance weights over the sample axis: (B, N) -> (B, N), each row sums to 1.
@@ -43,7 +26,7 @@ def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "soft
     """
     if weighting not in WEIGHTINGS:
         raise ValueError(f"unknown weighting {weighting!r}; choose one of {WEIGHTINGS}")
-    _check_temperature(temperature)
+    check_temperature(temperature)
     finite = torch.isfinite(costs)
     any_finite = finite.any(dim=-1, keepdim=True)
     inf = torch.tensor(float("inf"), dtype=costs.dtype, device=costs.device)
@@ -69,43 +52,6 @@ def weighted_mean(weights: torch.Tensor, values: torch.Tensor) -> torch.Tensor:
 def shift_trajectory(trajectory: torch.Tensor) -> torch.Tensor:
     """Warm start: drop the executed step, repeat the last. (B, H, m) -> (B, H, m)."""
     return torch.cat([trajectory[:, 1:], trajectory[:, -1:]], dim=1)
-
-
-@dataclass
-class MPPIConfig:
-    num_samples: int = 30
-    temperature: float = 0.1
-    weighting: str = "minmax"
-    nominal_mode: str = "trajectory"
-    # the plant's actuation delay in control steps as the planner knows it (0: the paper's planner,
-    # which assumes none); see MPPIController
-    assumed_delay_steps: int = 0
-    delay_sampling: str = "horizon"  # one of DELAY_SAMPLINGS; read only when assumed_delay_steps > 0
-    sample_around: str = "knots"  # one of SAMPLE_AROUND; 'nominal' needs nominal_mode 'trajectory'
-
-    @classmethod
-    def from_settings(cls, settings) -> "MPPIConfig":
-        """The controller's part of a run's `mppi` settings (config.MPPISettings: the same names, plus H)."""
-        return cls(**{f.name: getattr(settings, f.name) for f in fields(cls)})
-
-    def validate(self, prefix: str = "") -> None:
-        """Raise ValueError naming the bad value and the valid choices; prefix names the settings
-        in the message as the caller knows them (``mppi.`` for a run's config)."""
-        p = prefix
-        if not is_integer(self.num_samples) or self.num_samples < 1:
-            raise ValueError(f"{p}num_samples N={self.num_samples} must be an integer >= 1")
-        _check_temperature(self.temperature, p)
-        for name, valid in (("weighting", WEIGHTINGS), ("nominal_mode", NOMINAL_MODES),
-                            ("delay_sampling", DELAY_SAMPLINGS), ("sample_around", SAMPLE_AROUND)):
-            if getattr(self, name) not in valid:
-                raise ValueError(f"{p}{name}={getattr(self, name)!r}; valid: {list(valid)}")
-        if not is_integer(self.assumed_delay_steps) or self.assumed_delay_steps < 0:
-            raise ValueError(f"{p}assumed_delay_steps={self.assumed_delay_steps} must be an integer >= 0")
-        # the committed actions are steps of the nominal trajectory, and in knot space the nominal is its knots
-        for name, off in (("assumed_delay_steps", 0), ("sample_around", "knots")):
-            value = getattr(self, name)
-            if value != off and self.nominal_mode != "trajectory":
-                raise ValueError(f"{p}{name}={value!r} needs {p}nominal_mode='trajectory', got {self.nominal_mode!r}")
 
 
 class MPPIController:

@@ -24,19 +24,6 @@ def console_command(script: str, module: str) -> list[str]:
     return [found] if found else [sys.executable, "-m", module]
 
 
-def ramp_sampler(horizon: int, sigma, u_min, u_max):
-    """A Sampler strategy that make_sampler does not know (one knot, a linear ramp basis (H, 1)), so
-    Sampler.with_horizon cannot rebuild it for another horizon."""
-    import numpy as np
-
-    from mppi_torch.samplers import Sampler
-
-    class Ramp(Sampler):
-        name = "ramp"
-
-    return Ramp(np.linspace(0.0, 1.0, horizon)[:, None], np.array([horizon - 1]), sigma, u_min, u_max)
-
-
 def batched_and_alone(cfg, specs) -> list[tuple]:
     """(result in one lockstep batch of `specs`, result of the same spec run alone) per spec."""
     from mppi_torch.episode import run_episodes

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config, sampler_config
 from mppi_torch.checkpoint import job_fingerprint, load_checkpoint, save_checkpoint
 from mppi_torch.config import ConfigError
 from mppi_torch.episode import EpisodeSpec, run_episodes
@@ -21,7 +21,7 @@ class Killed(Exception):
 
 
 def _episodes(cfg):
-    normal = type(cfg.sampler)("normal", None)
+    normal = sampler_config("normal")
     return [EpisodeSpec(0), EpisodeSpec(1), EpisodeSpec(0, normal)]
 
 

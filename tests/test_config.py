@@ -9,8 +9,9 @@ import sys
 import pytest
 import torch
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.config import ConfigError
+from mppi_torch.samplers import sampler_class
 from mppi_torch.episode import run_episodes
 
 TASKS = ["walk_straight", "stairs", "big_box"]
@@ -21,13 +22,13 @@ BACKENDS = ["cpu", "warp"]
 @pytest.mark.parametrize("task,sampler,backend", list(itertools.product(TASKS, SAMPLERS, BACKENDS)))
 def test_every_group_combination_composes(task, sampler, backend):
     cfg = compose_config([f"task={task}", f"sampler={sampler}", f"backend={backend}"])
-    assert cfg.task.name == task and cfg.sampler.name == sampler and cfg.backend.name == backend
+    assert cfg.task.name == task and sampler_class(cfg.sampler._target_).name == sampler and cfg.backend.name == backend
     assert cfg.mppi.num_samples == 30 and cfg.mppi.horizon == 40 and cfg.mppi.temperature == 0.1
 
 
 def test_defaults_are_the_papers_settings():
     cfg = compose_config()
-    assert (cfg.task.name, cfg.sampler.name, cfg.sampler.num_knots, cfg.backend.name) == ("walk_straight", "cubic", 4, "cpu")
+    assert (cfg.task.name, sampler_class(cfg.sampler._target_).name, cfg.sampler.num_knots, cfg.backend.name) == ("walk_straight", "cubic", 4, "cpu")
     assert cfg.task.planner_model.timestep == cfg.task.plant_model.timestep == 0.01
     assert cfg.task.planner_model.contact_override and not cfg.task.plant_model.contact_override
     assert (cfg.task.planner_model.cone, cfg.task.plant_model.cone) == ("pyramidal", "elliptic")
@@ -53,8 +54,8 @@ def test_defaults_are_the_papers_settings():
         ("mppi.delay_sampling=later", r"mppi.delay_sampling='later'; valid: \['horizon', 'after_sent'\]"),
         ("mppi.sample_around=curve", r"mppi.sample_around='curve'; valid: \['knots', 'nominal'\]"),
         # a batch's samplers get the same checks as the run's sampler, named by their index
-        ("batch_samplers=[{name: cubic, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
-        ("batch_samplers=[{name: bezier, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),
+        ("batch_samplers=[{_target_: mppi_torch.samplers.CubicSplineSampler, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
+        ("batch_samplers=[{_target_: mppi_torch.samplers.BezierSampler, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),
     ],
 )
 def test_bad_values_name_the_value_and_the_valid_range(override, match):
@@ -107,7 +108,7 @@ def run_cli(*args, cwd):
         (["method=cubic_k44"], "Available options in 'method'"),
         (["experiment=papr"], "Available options in 'experiment'"),
         (["task=task_schema"], "Could not find 'task/task_schema'"),  # the typed schema is not a task
-        (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['boundary', 'name', 'noise_correlation', 'noise_mode', 'num_knots', 'sigma_scale']; did you mean 'sampler.num_knots'?"),
+        (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['_target_', 'noise_correlation', 'noise_mode', 'num_knots', 'params', 'sigma_scale']; did you mean 'sampler.num_knots'?"),
         (["-m", "mppi.horizn=40,44"], "mppi has no 'horizn'"),
         (["sampler.sigma=-1"], "sigma is set by task.noise_sigma.<gait>"),
         (["sampler=bezier", "method=cubic_k8"], "method=cubic_k8 sets the sampler and would override sampler=bezier"),
@@ -125,10 +126,10 @@ def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
 @pytest.mark.parametrize(
     "override",
     ["task=stairs", "method=cubic_k8", "experiment=paper", "task.noise_sigma.walk_fast=[0.1,0.2,0.2]", "hydra.launcher.n_jobs=2",
-     "+extra=1", "task.planner_model.cone=elliptic", "batch_samplers=[{name: cubic, num_knots: 4}]", "seed=0,1,2"],
+     "+extra=1", "task.planner_model.cone=elliptic", "batch_samplers=[{_target_: mppi_torch.samplers.CubicSplineSampler, num_knots: 4}]", "seed=0,1,2"],
 )
 def test_known_keys_groups_and_hydra_syntax_pass_the_key_check(override):
-    from mppi_torch.app import config_groups
+    from mppi_torch.compose import config_groups
     from mppi_torch.config import check_overrides
 
     check_overrides([override], config_groups())  # raises for an unknown key

@@ -143,9 +143,7 @@ def test_bad_delays_are_rejected_with_the_value(kwargs, match):
         controller(**kwargs)
 
 
-def test_after_sent_names_the_setting_when_the_sampler_cannot_be_rebuilt():
-    from conftest import ramp_sampler
-
-    ramp = ramp_sampler(20, [1.0], [-5.0], [5.0])
-    with pytest.raises(ValueError, match=r"delay_sampling='after_sent' with assumed_delay_steps=3 .* cannot be rebuilt"):
-        MPPIController(ramp, MPPIConfig(assumed_delay_steps=3, delay_sampling="after_sent"))
+def test_after_sent_names_the_setting_when_the_window_is_too_short_for_the_knots():
+    cubic = make_sampler("cubic", 10, [1.0], [-5.0], [5.0], num_knots=8)
+    with pytest.raises(ValueError, match=r"delay_sampling='after_sent' with assumed_delay_steps=5 leaves the 6 steps .* num_knots K"):
+        MPPIController(cubic, MPPIConfig(assumed_delay_steps=5, delay_sampling="after_sent"))

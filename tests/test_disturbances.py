@@ -5,7 +5,7 @@ import pytest
 import torch
 from conftest import batched_and_alone
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_backend, run_episodes
 from mppi_torch.sim.disturbances import DisturbanceConfig, DisturbedPlant
 from mppi_torch.sim.mujoco_cpu import CpuPlant
@@ -33,7 +33,7 @@ def test_model_disturbances_change_the_plant_and_not_the_planner():
 
 
 def test_the_result_row_names_the_plant_solref():
-    from mppi_torch.app import result_row
+    from mppi_torch.rows import result_row
 
     for overrides, label in (([], "model"), (["disturbance.contact_solref=[0.04,1.0]"], "0.04/1")):
         cfg = compose_config(overrides)
@@ -138,8 +138,8 @@ def test_disturbed_episode_runs():
 
 @pytest.mark.parametrize("delay_sampling,sample_around", [("horizon", "knots"), ("after_sent", "nominal")])
 def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_sampling, sample_around):
-    from mppi_torch.app import result_row
-    from mppi_torch.config import SamplerConfig
+    from mppi_torch.rows import result_row
+    from mppi_torch.compose import sampler_config
 
     cfg = compose_config(["max_steps=12", "mppi.num_samples=4", "mppi.horizon=10", "sampler.num_knots=3",
                           "disturbance.action_delay_steps=2", "mppi.assumed_delay_steps=2", "backend.nthread=1",
@@ -150,7 +150,7 @@ def test_a_delay_aware_planner_runs_on_the_engine_and_its_row_says_so(delay_samp
     assert (row["assumed_delay_steps"], row["action_delay_steps"], row["delay_sampling"], row["sample_around"]) == \
         (2, 2, delay_sampling, sample_around)
     # Normal's identity basis samples the same either way, so its rows pool
-    assert result_row(cfg, SamplerConfig("normal"), 0, 1)["sample_around"] == "knots"
+    assert result_row(cfg, sampler_config("normal"), 0, 1)["sample_around"] == "knots"
     # without a delay assumed the setting changes nothing: the knots lie over the horizon either way
     undelayed = compose_config(["mppi.assumed_delay_steps=0", f"mppi.delay_sampling={delay_sampling}"])
     assert result_row(undelayed, undelayed.sampler, 0, 1)["delay_sampling"] == "horizon"
@@ -164,11 +164,11 @@ MIXED_SAMPLERS = [("normal", None), ("cubic", 4), ("bezier", 4)]
 @pytest.mark.parametrize("delay_sampling", ["horizon", "after_sent"])
 def test_a_delay_aware_batch_of_different_samplers_equals_their_single_runs(delay_sampling):
     """Each sampler's group keeps its own pending actions and (after_sent) its own window sampler."""
-    from mppi_torch.config import SamplerConfig
+    from mppi_torch.compose import sampler_config
     from mppi_torch.episode import EpisodeSpec
 
     cfg = compose_config(DELAY_AWARE + [f"mppi.delay_sampling={delay_sampling}"])
-    specs = [EpisodeSpec(seed, SamplerConfig(name, knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS)]
+    specs = [EpisodeSpec(seed, sampler_config(name, num_knots=knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS)]
     for result, alone in batched_and_alone(cfg, specs):
         np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
 
@@ -178,12 +178,12 @@ def test_a_delay_aware_batch_on_the_warp_backend_follows_its_single_runs(delay_s
     """The GPU code path (Warp rollouts and plant, lockstep batch) with a delay-aware planner, on Warp's
     CPU device: float32 worlds of one Data step independently, so a batch replays its single runs."""
     pytest.importorskip("mujoco_warp")
-    from mppi_torch.config import SamplerConfig
+    from mppi_torch.compose import sampler_config
     from mppi_torch.episode import EpisodeSpec
 
     cfg = compose_config(DELAY_AWARE + ["backend=warp", "backend.device=cpu", "max_steps=6",
                                         f"mppi.delay_sampling={delay_sampling}"])
-    specs = [EpisodeSpec(seed, SamplerConfig(name, knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS[1:])]
+    specs = [EpisodeSpec(seed, sampler_config(name, num_knots=knots)) for seed, (name, knots) in enumerate(MIXED_SAMPLERS[1:])]
     for result, alone in batched_and_alone(cfg, specs):
         assert np.isfinite(result.trace["ctrl"]).all() and result.metrics.steps_run == 6
         np.testing.assert_allclose(result.trace["ctrl"], alone.trace["ctrl"], atol=1e-4)

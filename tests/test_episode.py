@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from conftest import SIGMA_X2, batched_and_alone
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.episode import run_episodes
 
 SHORT = ["max_steps=30", "mppi.num_samples=6", "mppi.horizon=12", "sampler.num_knots=3", "backend.nthread=2"]
@@ -72,15 +72,15 @@ def test_mppi_run_writes_results_config_and_trace(tmp_path):
 
 
 def test_a_batch_of_different_samplers_equals_their_single_runs():
-    from mppi_torch.config import SamplerConfig
+    from mppi_torch.compose import sampler_config
     from mppi_torch.episode import EpisodeSpec
 
     cfg = compose_config(SHORT + ["max_steps=12"])
     specs = [
-        EpisodeSpec(0, SamplerConfig("normal", None)),
-        EpisodeSpec(1, SamplerConfig("cubic", 4)),
-        EpisodeSpec(2, SamplerConfig("linear", 5)),
-        EpisodeSpec(3, SamplerConfig("cubic", 4)),
+        EpisodeSpec(0, sampler_config("normal", num_knots=None)),
+        EpisodeSpec(1, sampler_config("cubic", num_knots=4)),
+        EpisodeSpec(2, sampler_config("linear", num_knots=5)),
+        EpisodeSpec(3, sampler_config("cubic", num_knots=4)),
     ]
     for spec, (result, alone) in zip(specs, batched_and_alone(cfg, specs)):
         np.testing.assert_array_equal(result.trace["ctrl"], alone.trace["ctrl"])
@@ -88,7 +88,7 @@ def test_a_batch_of_different_samplers_equals_their_single_runs():
 
 
 def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
-    from mppi_torch.app import sampler_label
+    from mppi_torch.labels import sampler_label
     from mppi_torch.episode import EpisodeSpec, _controller_groups
     from mppi_torch.samplers import variance_matching_scale
 
@@ -102,7 +102,7 @@ def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
 
 
 def test_sigma_scale_multiplies_the_knot_noise_of_every_gait_and_labels_the_method():
-    from mppi_torch.app import sampler_label
+    from mppi_torch.labels import sampler_label
     from mppi_torch.episode import EpisodeSpec, _controller_groups
 
     like = dict(device="cpu", dtype=torch.float64)
@@ -132,7 +132,7 @@ def test_sigma_scale_2_runs_the_episode_of_each_gaits_sigma_doubled():
 
 
 def test_correlated_knot_noise_reaches_the_sampler_and_labels_the_method():
-    from mppi_torch.app import sampler_label
+    from mppi_torch.labels import sampler_label
     from mppi_torch.episode import EpisodeSpec, _controller_groups
 
     cfg = compose_config(SHORT + ["sampler=cubic", "sampler.num_knots=4", "sampler.noise_correlation=13"])

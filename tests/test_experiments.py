@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.config import ConfigError
 from mppi_torch.experiments import check_sweep_configs, experiment_jobs, experiment_names, sweep_run_configs
 

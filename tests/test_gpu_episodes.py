@@ -25,7 +25,7 @@ def _single_runs_on_own_streams(cfg, seeds):
 
 
 def test_batched_episodes_match_single_runs_on_gpu():
-    from mppi_torch.app import compose_config
+    from mppi_torch.compose import compose_config
     from mppi_torch.episode import run_episodes
 
     cfg = compose_config(["backend=warp", "task=walk_straight", "max_steps=700"])

@@ -8,7 +8,8 @@ import pytest
 from conftest import assert_one_line_cli_error, console_command
 
 from mppi_torch import render
-from mppi_torch.app import compose_config, run_job
+from mppi_torch.compose import compose_config
+from mppi_torch.jobs import run_job
 
 RENDER_CLI = console_command("mppi-render", "mppi_torch.render")
 

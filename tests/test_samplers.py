@@ -199,12 +199,39 @@ def test_with_horizon_rebuilds_the_same_strategy_on_the_same_device_and_dtype(na
         make_sampler("cubic", H, SIGMA, *WIDE, num_knots=4).with_horizon(3)
 
 
-def test_a_strategy_make_sampler_does_not_know_is_not_rebuilt_for_another_horizon():
-    from conftest import ramp_sampler
+def test_with_horizon_rebuilds_a_strategy_defined_elsewhere_with_its_own_params():
+    from mppi_torch.samplers import Sampler, linear_interp_basis
 
-    ramp = ramp_sampler(H, SIGMA, *WIDE)
-    with pytest.raises(ValueError, match=r"Ramp \(name 'ramp'\) cannot be rebuilt .* \('normal', 'cubic', 'bezier', 'linear'\)"):
-        ramp.with_horizon(20)
+    class ScaledHats(Sampler):
+        """Hat functions times a gain: a strategy with a parameter of its own."""
+
+        name = "test_scaled_hats"
+        label_format = "ScaledHats-k{K}-g{gain}"
+        param_names = ("gain",)
+
+        def __init__(self, horizon, num_knots, sigma, u_min, u_max, gain=1.0, **common):
+            self.gain = gain
+            super().__init__(horizon, num_knots, sigma, u_min, u_max, **common)
+
+        def build_basis(self, knot_index, horizon):
+            return self.gain * linear_interp_basis(knot_index, np.arange(horizon))
+
+    sampler = make_sampler("test_scaled_hats", H, SIGMA, *WIDE, num_knots=5, gain=2.0)
+    short = sampler.with_horizon(20, hold_first_knot=True)
+    assert (type(short), short.horizon, short.num_knots, short.gain, short.hold_first_knot) == (ScaledHats, 20, 5, 2.0, True)
+    assert short.label == "ScaledHats-k5-g2.0"
+    np.testing.assert_allclose(short.basis.numpy(), 2.0 * linear_interp_basis(knot_indices(20, 5), np.arange(20)))
+
+
+def test_a_second_class_cannot_take_a_sampler_name():
+    from mppi_torch.samplers import Sampler
+
+    with pytest.raises(ValueError, match=r"sampler name 'cubic' of .* is taken by mppi_torch.samplers.builtin.CubicSplineSampler"):
+        class Impostor(Sampler):
+            name = "cubic"
+
+            def build_basis(self, knot_index, horizon):
+                return np.eye(horizon)[:, knot_index]
 
 
 def test_calling_a_sampler_is_sample():

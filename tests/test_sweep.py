@@ -14,7 +14,7 @@ import pytest
 from conftest import SIGMA_X2, assert_one_line_cli_error
 
 from mppi_torch.analysis import load_runs, summarize
-from mppi_torch.app import dirname_excluded_keys, variant_label
+from mppi_torch.rows import DIRNAME_EXCLUDED_KEYS, variant_label
 
 TINY = ["max_steps=8", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1", "progress=false", "save_trace=false"]
 
@@ -146,17 +146,17 @@ def test_a_variant_is_shown_one_override_per_line():
 
 def test_variant_label_keeps_only_what_no_column_records():
     overrides = ["task=stairs", "method=linear_w10", "seed=3", "mppi.num_samples=64", "progress=false",
-                 "disturbance.push_impulse=8", "+task.cost.torque=0.01", "sampler.boundary=natural",
+                 "disturbance.push_impulse=8", "+task.cost.torque=0.01", "sampler.params.boundary=natural",
                  "hydra.sweep.dir=/tmp/x", "hydra/launcher=joblib", "my_key=1"]
-    expected = "sampler.boundary=natural,task.cost.torque=0.01"
-    assert variant_label(overrides, ignore=["my_key", *dirname_excluded_keys()]) == expected
+    expected = "sampler.params.boundary=natural,task.cost.torque=0.01"
+    assert variant_label(overrides, ignore=["my_key", *DIRNAME_EXCLUDED_KEYS]) == expected
     assert variant_label(["task=walk_straight", "seed=0"]) == ""
 
 
 def test_packed_job_gives_one_row_per_episode(tmp_path):
     out = tmp_path / "packed"
     proc = mppi_run(
-        *TINY, "num_episodes=2", "batch_samplers=[{name: normal, num_knots: null}, {name: linear, num_knots: 4}]",
+        *TINY, "num_episodes=2", "batch_samplers=[{_target_: mppi_torch.samplers.NormalSampler, num_knots: null}, {_target_: mppi_torch.samplers.LinearInterpSampler, num_knots: 4}]",
         f"output_dir={out}", f"hydra.run.dir={tmp_path / 'h'}", cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stderr

@@ -248,7 +248,7 @@ THREADED_EAGER_ROLLOUTS = """
 import sys
 from concurrent.futures import ThreadPoolExecutor
 import torch
-from mppi_torch.app import compose_config
+from mppi_torch.compose import compose_config
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 sys.path.insert(0, sys.argv[1])

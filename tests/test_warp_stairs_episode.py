@@ -21,7 +21,7 @@ pytestmark = [
 
 
 def test_stairs_with_cubic_k4_at_1024_samples_reaches_the_top():
-    from mppi_torch.app import compose_config
+    from mppi_torch.compose import compose_config
     from mppi_torch.episode import run_episodes
 
     cfg = compose_config(["backend=warp", "task=stairs", "sampler=cubic", "sampler.num_knots=4", "mppi.num_samples=1024",

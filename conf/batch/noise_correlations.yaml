@@ -4,7 +4,7 @@
 # 3.25-13 steps; 1.5 and 26 failed), and the paper's CubicSpline-k4 with its knots correlated over their
 # spacing (13 steps at H = 40). num_episodes seeds each.
 batch_samplers:
-  - {name: normal, num_knots: null, noise_correlation: 3.25}
-  - {name: normal, num_knots: null, noise_correlation: 6.5}
-  - {name: normal, num_knots: null, noise_correlation: 13}
-  - {name: cubic, num_knots: 4, noise_correlation: 13}
+  - {_target_: mppi_torch.samplers.NormalSampler, num_knots: null, noise_correlation: 3.25}
+  - {_target_: mppi_torch.samplers.NormalSampler, num_knots: null, noise_correlation: 6.5}
+  - {_target_: mppi_torch.samplers.NormalSampler, num_knots: null, noise_correlation: 13}
+  - {_target_: mppi_torch.samplers.CubicSplineSampler, num_knots: 4, noise_correlation: 13}

@@ -1,5 +1,6 @@
 # @package _global_
-# Bezier-cp4
+# Bezier-cp4: the sampler conf/sampler/bezier.yaml with K = 4
+defaults:
+  - override /sampler: bezier
 sampler:
-  name: bezier
   num_knots: 4

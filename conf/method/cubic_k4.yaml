@@ -1,5 +1,6 @@
 # @package _global_
-# CubicSpline-k4
+# CubicSpline-k4: the sampler conf/sampler/cubic.yaml with K = 4
+defaults:
+  - override /sampler: cubic
 sampler:
-  name: cubic
   num_knots: 4

@@ -1,5 +1,6 @@
 # @package _global_
-# CubicSpline-k8
+# CubicSpline-k8: the sampler conf/sampler/cubic.yaml with K = 8
+defaults:
+  - override /sampler: cubic
 sampler:
-  name: cubic
   num_knots: 8

@@ -1,5 +1,6 @@
 # @package _global_
-# LinearInterp-w10
+# LinearInterp-w10: the sampler conf/sampler/linear.yaml with K = 10
+defaults:
+  - override /sampler: linear
 sampler:
-  name: linear
   num_knots: 10

@@ -1,5 +1,4 @@
 # @package _global_
-# Normal
-sampler:
-  name: normal
-  num_knots: null
+# Normal: the sampler conf/sampler/normal.yaml (a knot at every step)
+defaults:
+  - override /sampler: normal

@@ -1,3 +1,3 @@
 # Bezier-cpK: noise at K control points, Bernstein reconstruction
-name: bezier
+_target_: mppi_torch.samplers.BezierSampler
 num_knots: 4

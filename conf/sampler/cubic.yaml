@@ -1,4 +1,5 @@
 # CubicSpline-kK: noise at K knots, cubic spline through them
-name: cubic
+_target_: mppi_torch.samplers.CubicSplineSampler
 num_knots: 4
-boundary: not-a-knot
+params:
+  boundary: not-a-knot  # end condition: not-a-knot (scipy's default, the reference's), natural, clamped

@@ -1,3 +1,3 @@
 # LinearInterp-wK: noise at K waypoints, piecewise-linear reconstruction
-name: linear
+_target_: mppi_torch.samplers.LinearInterpSampler
 num_knots: 10

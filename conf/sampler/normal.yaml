@@ -1,3 +1,3 @@
 # Normal: independent Gaussian noise at every one of the H steps
-name: normal
+_target_: mppi_torch.samplers.NormalSampler
 num_knots: null

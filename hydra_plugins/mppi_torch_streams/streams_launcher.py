@@ -81,7 +81,7 @@ class StreamsLauncher(Launcher):
         return _Job(idx, list(overrides), sweep_config, task_cfg, output_dir, run_config_or_exit(task_cfg))
 
     def _run(self, job: _Job) -> JobReturn:
-        from mppi_torch.app import execute
+        from mppi_torch.jobs import execute
         from mppi_torch.sim.cuda_sections import own_stream
 
         ret = JobReturn(overrides=job.overrides, cfg=job.task_cfg, hydra_cfg=job.config, working_dir=os.getcwd())

@@ -48,8 +48,8 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 
 import numpy as np
 
-from ..config import DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig
 from ..labels import method_name, qualifier, with_qualifiers
+from ..rows import column_defaults, column_names
 
 if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays cheap
     import pandas as pd
@@ -64,29 +64,15 @@ TASK_TITLES: dict[str, str] = {
     "big_box": "Big box traversal",
 }
 
-INT_COLUMNS: tuple[str, ...] = ("num_knots", "seed", "N", "H", "max_steps", "batch_size", "steps_to_goal", "steps_run")
-FLOAT_COLUMNS: tuple[str, ...] = (
-    "lambda", "ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z",
-)
-STR_COLUMNS: tuple[str, ...] = ("task", "method", "sampler", "backend", "weighting", "nominal_mode", "failure_reason", "error")
-# Settings that results written before the setting existed leave out: those runs ran at the schema's
-# default (independent knot noise, no disturbance, a planner that assumes none), so pooling old and new
-# sweeps puts them on the same axis.
-DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = {
-    "noise_correlation": SamplerConfig.noise_correlation,
-    "sigma_scale": SamplerConfig.sigma_scale,
-    "assumed_delay_steps": MPPISettings.assumed_delay_steps,
-    "delay_sampling": "horizon",  # what a delay-aware planner did before the setting existed, whatever the default
-    "sample_around": MPPISettings.sample_around,
-    "control_period": ModelConfig.timestep,  # the planner's timestep, which no committed run changed
-    **{name: getattr(DisturbanceSettings, name) for name in ("push_impulse", "friction_scale", "payload_mass", "action_delay_steps")},
-}
+# The columns of a result row (mppi_torch.rows.COLUMNS) that load_runs types and fills in
+INT_COLUMNS: tuple[str, ...] = column_names("int", always=True)
+FLOAT_COLUMNS: tuple[str, ...] = column_names("float", always=True)
+STR_COLUMNS: tuple[str, ...] = column_names("str", always=True)
+# Settings that results written before the setting existed leave out: those runs ran at the default
+# their column names, so pooling old and new sweeps puts them on the same axis.
+DEFAULTS_OF_LATER_SETTINGS: dict[str, Any] = column_defaults()
 # Column order of load_runs' DataFrame: the order mppi-run writes keys in, then extras, then run_dir.
-EPISODE_COLUMNS: tuple[str, ...] = (
-    "task", "method", "variant", "sampler", "num_knots", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode",
-    "max_steps", "batch_size", "success", "failure_reason", "steps_to_goal", "steps_run", "ms_per_iter_mean",
-    "ms_per_iter_std", "action_rate", "torque_rms", "final_x", "final_z", "error",
-)
+EPISODE_COLUMNS: tuple[str, ...] = column_names(always=True)
 
 _Z95 = NormalDist().inv_cdf(0.975)
 
@@ -234,12 +220,7 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
 
 # What makes two rows the same episode. A sweep such as `sampler=normal,cubic sampler.num_knots=4,8`
 # runs Normal (which has no knots) once per knot count: counting both would double its weight.
-EPISODE_IDENTITY = (
-    "task", "method", "seed", "backend", "N", "H", "lambda", "weighting", "nominal_mode", "noise_mode", "noise_correlation",
-    "sigma_scale", "max_steps", "plant_cone", "plant_timestep", "control_period", "push_impulse", "push_interval_steps", "push_duration_steps", "friction_scale",
-    "payload_mass", "action_delay_steps", "contact_solref", "assumed_delay_steps", "delay_sampling",
-    "sample_around",
-)
+EPISODE_IDENTITY: tuple[str, ...] = column_names(identity=True)
 
 
 _SWEEP_INDEX = "_sweep_index"  # which of load_runs' dirs a row came from (not a column of the result)

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 from mujoco import rollout as mj_rollout
 
-from ..checkpoint import require_shape
+from ..shapes import require_shape
 from .base import StageCost
 
 FULLPHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS

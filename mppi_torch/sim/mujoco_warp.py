@@ -32,7 +32,7 @@ import warp as wp
 
 import mujoco_warp as mjw
 
-from ..checkpoint import require_shape
+from ..shapes import require_shape
 from .base import StageCost
 
 _OT = mjw.OverflowType

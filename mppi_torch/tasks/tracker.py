@@ -14,7 +14,7 @@ import math
 import numpy as np
 import torch
 
-from ..checkpoint import require_shape
+from ..shapes import require_shape
 from ..config import TaskConfig
 from ..gait import GaitReference, get_gait
 

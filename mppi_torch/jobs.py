@@ -1,0 +1,134 @@
+"""One job of a run or sweep: its episodes, run and written as result rows, or a recorded crash.
+
+A job's ``results.json`` is written last and atomically, so its presence marks the job finished
+and a rerun of a killed sweep skips it (`execute`); until then the episodes in flight are
+checkpointed, and a rerun continues from the checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from .config import RunConfig
+from .episode import EpisodeSpec
+from .labels import sampler_label
+from .rows import result_row
+
+
+def episode_specs(cfg: RunConfig) -> list[EpisodeSpec]:
+    """The episodes one job runs: num_episodes seeds, for each of batch_samplers (or the sampler)."""
+    samplers = list(cfg.batch_samplers) or [cfg.sampler]
+    return [EpisodeSpec(cfg.seed + i, sampler) for sampler in samplers for i in range(cfg.num_episodes)]
+
+
+def failure_rows(cfg: RunConfig, error: BaseException, variant: str = "") -> list[dict]:
+    """Rows recording a crashed run: success false, failure_reason 'error', the message."""
+    message = f"{type(error).__name__}: {error}"
+    return [
+        {**result_row(cfg, spec.sampler, spec.seed, 0, variant), "success": False, "failure_reason": "error",
+         "steps_to_goal": cfg.max_steps, "steps_run": 0, "error": message}
+        for spec in episode_specs(cfg)
+    ]
+
+
+def run_job(cfg: RunConfig, output_dir: Path, variant: str = "") -> list[dict]:
+    """Run the configured episodes and write results.json, results.csv, traces and config.
+
+    results.json is written last and atomically: its presence marks the run as finished. Until
+    then the episodes in flight are checkpointed every cfg.checkpoint_every_s, and a rerun
+    continues from the checkpoint.
+    """
+    import pandas as pd
+    from tqdm import tqdm
+
+    from .checkpoint import CHECKPOINT_NAME
+    from .episode import run_episodes
+    from .io import write_json, write_npz, write_text
+
+    specs = episode_specs(cfg)
+    write_text(output_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+    label = sampler_label(cfg.sampler) if len(specs) == 1 else f"{len(specs)} episodes"
+    bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {label}", unit="step", disable=not cfg.progress)
+
+    first_call = True
+
+    def progress(step: int, active) -> None:
+        nonlocal first_call
+        if first_call and step > 0:
+            print(f"mppi-run: {output_dir} continues from its checkpoint at control step {step}")
+        first_call = False
+        bar.update(step + 1 - bar.n)
+        if step % 25 == 0:
+            bar.set_postfix(active=int(active.sum()))
+
+    checkpoint = output_dir / CHECKPOINT_NAME
+    try:
+        results = run_episodes(cfg, specs, progress=progress, checkpoint=checkpoint, checkpoint_every_s=cfg.checkpoint_every_s)
+    finally:
+        bar.close()
+    rows = []
+    for result in results:
+        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant), **result.metrics.as_dict()})
+        if cfg.save_trace:
+            name = f"trace_{sampler_label(result.sampler)}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
+            write_npz(output_dir / name, result.trace)
+    write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False))
+    write_json(output_dir / "results.json", rows)
+    checkpoint.unlink(missing_ok=True)  # only now: the results are safe
+    return rows
+
+
+def crash_error(results: Path) -> str | None:
+    """The error of a results.json that holds only crash rows (failure_reason 'error'), else None."""
+    try:
+        rows = json.loads(results.read_text())
+    except (OSError, ValueError) as err:  # atomic writes make this unlikely; a rerun is the safe answer
+        return f"unreadable results.json: {err}"
+    if isinstance(rows, list) and rows and all(isinstance(r, dict) and r.get("failure_reason") == "error" for r in rows):
+        return str(rows[0].get("error", "error"))
+    return None
+
+
+def _print_rows(rows: list[dict], output_dir: Path) -> None:
+    for row in rows:
+        status = "success" if row["success"] else f"failed ({row['failure_reason']})"
+        print(
+            f"{row['task']} {row['method']} seed={row['seed']}: {status}, steps_to_goal={row['steps_to_goal']}, "
+            f"ms/iter={row['ms_per_iter_mean']:.2f}±{row['ms_per_iter_std']:.2f}, "
+            f"action_rate={row['action_rate']:.4f}, torque_rms={row['torque_rms']:.2f}"
+        )
+    print(f"results written to {output_dir}")
+
+
+def execute(run: RunConfig, output_dir: Path, multirun: bool, variant: str = "") -> list[dict] | None:
+    """One job of `mppi-run`: skip it if finished (resume), else run it and print its rows.
+
+    A job whose results.json holds only crash rows is not finished: a resume runs it again.
+    A crash becomes a recorded failure row; in a multirun the sweep goes on, a single run exits 1.
+    variant: the job's overrides that no result column records (rows.variant_label).
+    Returns the rows written, or None when the job was skipped or failed.
+    """
+    from .io import write_json
+
+    results = output_dir / "results.json"
+    if run.resume and results.exists():
+        error = crash_error(results)
+        if error is None:
+            print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
+            return None
+        # a crash row records no episode, only an error (a missing driver, a lost GPU): retry it
+        print(f"mppi-run: {output_dir} crashed last time ({error}); running it again")
+    try:
+        rows = run_job(run, output_dir, variant)
+    except Exception as err:  # a crashed run is a recorded failure; a sweep goes on
+        write_json(output_dir / "results.json", failure_rows(run, err, variant))
+        print(f"mppi-run: run failed: {type(err).__name__}: {err} (recorded in {output_dir / 'results.json'})", file=sys.stderr)
+        if multirun:
+            return None
+        sys.exit(1)
+    _print_rows(rows, output_dir)
+    return rows

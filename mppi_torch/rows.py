@@ -1,0 +1,174 @@
+"""The result row: one table of its columns, and the rows a job writes.
+
+`COLUMNS` is the one list of what a row of ``results.json`` holds, in the order `mppi-run` writes
+it: each column's name, type, the value rows written before it existed stand for (their runs ran
+at that setting), the config keys whose setting it records, and whether it is part of an
+episode's identity (two rows that agree on every identity column are the same episode). The
+analysis (`mppi_torch.analysis.tables`), the job runner and the sweep's directory names read it.
+`DIRNAME_EXCLUDED_KEYS` are the keys kept out of a run directory's name: the config's
+`BOOKKEEPING_KEYS`, which change nothing a run computes, and the experiment's name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Sequence
+
+from .config import BOOKKEEPING_KEYS, DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig, contact_solref_label
+from .labels import sampler_label
+from .versions import VERSION_COLUMNS, installed_versions
+
+if TYPE_CHECKING:
+    from .config import RunConfig
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of a result row.
+
+    kind: 'int', 'float', 'str' or 'bool' (how `load_runs` types it).
+    default: what a row without it means (its run predates the setting); None: no default.
+    config_keys: the override keys whose value the column records (a job's other overrides go
+        into its ``variant``).
+    identity: part of what makes two rows the same episode.
+    always: present in `load_runs`' frame even when no row has it.
+    """
+
+    name: str
+    kind: str
+    default: Any = None
+    config_keys: tuple[str, ...] = ()
+    identity: bool = False
+    always: bool = False
+
+
+def _setting(name: str, kind: str, key: str, default: Any = None, always: bool = False) -> Column:
+    return Column(name, kind, default, (key,), identity=True, always=always)
+
+
+_D = DisturbanceSettings
+COLUMNS: tuple[Column, ...] = (
+    Column("task", "str", config_keys=("task",), identity=True, always=True),
+    Column("method", "str", config_keys=("method", "sampler", "batch_samplers"), identity=True, always=True),
+    Column("variant", "str", always=True),
+    Column("sampler", "str", config_keys=("sampler._target_",), always=True),
+    Column("num_knots", "int", config_keys=("sampler.num_knots",), always=True),
+    _setting("seed", "int", "seed", always=True),
+    Column("backend", "str", config_keys=("backend", "backend.name", "backend.device"), identity=True, always=True),
+    _setting("N", "int", "mppi.num_samples", always=True),
+    _setting("H", "int", "mppi.horizon", always=True),
+    _setting("lambda", "float", "mppi.temperature", always=True),
+    _setting("weighting", "str", "mppi.weighting", always=True),
+    _setting("nominal_mode", "str", "mppi.nominal_mode", always=True),
+    _setting("assumed_delay_steps", "int", "mppi.assumed_delay_steps", MPPISettings.assumed_delay_steps),
+    # what a delay-aware planner did before the setting existed, whatever today's default
+    _setting("delay_sampling", "str", "mppi.delay_sampling", "horizon"),
+    _setting("sample_around", "str", "mppi.sample_around", MPPISettings.sample_around),
+    _setting("noise_mode", "str", "sampler.noise_mode"),
+    _setting("noise_correlation", "float", "sampler.noise_correlation", SamplerConfig.noise_correlation),
+    _setting("sigma_scale", "float", "sampler.sigma_scale", SamplerConfig.sigma_scale),
+    _setting("max_steps", "int", "max_steps", always=True),
+    _setting("plant_cone", "str", "task.plant_model.cone"),
+    _setting("plant_timestep", "float", "task.plant_model.timestep"),
+    # the planner's timestep, which no run before the column changed; a planner timestep set on the
+    # command line is still named in the variant, as a planning model's other options are
+    Column("control_period", "float", ModelConfig.timestep, identity=True),
+    _setting("push_impulse", "float", "disturbance.push_impulse", _D.push_impulse),
+    _setting("push_interval_steps", "int", "disturbance.push_interval_steps"),
+    _setting("push_duration_steps", "int", "disturbance.push_duration_steps"),
+    _setting("friction_scale", "float", "disturbance.friction_scale", _D.friction_scale),
+    _setting("payload_mass", "float", "disturbance.payload_mass", _D.payload_mass),
+    _setting("action_delay_steps", "int", "disturbance.action_delay_steps", _D.action_delay_steps),
+    _setting("contact_solref", "str", "disturbance.contact_solref"),
+    Column("batch_size", "int", config_keys=("num_episodes",), always=True),
+    *(Column(name, "str") for name in VERSION_COLUMNS),
+    # the episode's outcome (mppi_torch.metrics.EpisodeMetrics), and a crashed run's error
+    Column("success", "bool", always=True),
+    Column("failure_reason", "str", always=True),
+    Column("steps_to_goal", "int", always=True),
+    Column("steps_run", "int", always=True),
+    *(Column(name, "float", always=True) for name in ("ms_per_iter_mean", "ms_per_iter_std", "action_rate", "torque_rms",
+                                                      "final_x", "final_z")),
+    *(Column(name, "float") for name in ("jerk_rms", "torque_peak", "foot_slip")),
+    Column("error", "str", always=True),
+)
+
+
+def column_names(kind: str | None = None, *, identity: bool | None = None, always: bool | None = None) -> tuple[str, ...]:
+    """The names of the columns of a kind / with an identity or always flag, in row order."""
+    return tuple(c.name for c in COLUMNS if (kind is None or c.kind == kind)
+                 and (identity is None or c.identity == identity) and (always is None or c.always == always))
+
+
+def column_defaults() -> dict[str, Any]:
+    """{column: the value a row without it stands for} for the columns that have one."""
+    return {c.name: c.default for c in COLUMNS if c.default is not None}
+
+
+# Hydra's keys kept out of a run directory's name besides those: the experiment names a sweep, not a run
+DIRNAME_EXCLUDED_KEYS: tuple[str, ...] = (*BOOKKEEPING_KEYS, "experiment", "hydra.sweep.dir")
+
+
+def recorded_keys() -> frozenset[str]:
+    """The override keys a result column records (`variant_label` leaves them out)."""
+    return frozenset(key for c in COLUMNS for key in c.config_keys)
+
+
+def variant_label(overrides: Sequence[str], ignore: Sequence[str] = DIRNAME_EXCLUDED_KEYS) -> str:
+    """The overrides of a job that no result column records, sorted and comma-joined ('' if none).
+
+    They are a setting of their own (a sigma, a cost weight, a solver option), so a row's method
+    carries them, e.g. 'LinearInterp-w10 [task.noise_sigma.walk=[0.1,0.1,0.1]]': runs that differ
+    only there are then never taken for repeats of one episode. ignore: the keys that change
+    nothing a run computes.
+    """
+    recorded = recorded_keys()
+    kept = []
+    for override in overrides:
+        key = override.split("=", 1)[0].lstrip("+~")
+        if key in recorded or key in ignore or key.startswith(("hydra.", "hydra/")):
+            continue
+        kept.append(override.lstrip("+"))
+    return ",".join(sorted(kept))
+
+
+def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size: int, variant: str = "") -> dict:
+    """The identifying columns of one episode's row (variant: see variant_label; no column when empty)."""
+    from .samplers import sampler_class
+
+    per_step = sampler_class(sampler._target_).one_knot_per_step
+    return {
+        "task": cfg.task.name,
+        "method": f"{sampler_label(sampler)} [{variant}]" if variant else sampler_label(sampler),
+        **({"variant": variant} if variant else {}),
+        "sampler": sampler_class(sampler._target_).name,
+        "num_knots": cfg.mppi.horizon if per_step else sampler.num_knots,
+        "seed": seed,
+        "backend": cfg.backend.name,
+        "N": cfg.mppi.num_samples,
+        "H": cfg.mppi.horizon,
+        "lambda": cfg.mppi.temperature,
+        "weighting": cfg.mppi.weighting,
+        "nominal_mode": cfg.mppi.nominal_mode,
+        "assumed_delay_steps": cfg.mppi.assumed_delay_steps,
+        # without a delay it changes nothing, and the knots lie over the horizon either way
+        "delay_sampling": cfg.mppi.delay_sampling if cfg.mppi.assumed_delay_steps else "horizon",
+        # a knot per step: the knots are the nominal, so the samples are the same either way
+        "sample_around": "knots" if per_step else cfg.mppi.sample_around,
+        "noise_mode": sampler.noise_mode,
+        "noise_correlation": sampler.noise_correlation,
+        "sigma_scale": sampler.sigma_scale,
+        "max_steps": cfg.max_steps,
+        "plant_cone": cfg.task.plant_model.cone,
+        "plant_timestep": cfg.task.plant_model.timestep,
+        "control_period": cfg.task.control_period,
+        "push_impulse": cfg.disturbance.push_impulse,
+        "push_interval_steps": cfg.disturbance.push_interval_steps,
+        "push_duration_steps": cfg.disturbance.push_duration_steps,
+        "friction_scale": cfg.disturbance.friction_scale,
+        "payload_mass": cfg.disturbance.payload_mass,
+        "action_delay_steps": cfg.disturbance.action_delay_steps,
+        "contact_solref": contact_solref_label(cfg.disturbance.contact_solref),
+        "batch_size": batch_size,
+        **installed_versions(),
+    }
