@@ -88,7 +88,7 @@ def step_kernels(backend) -> dict | None:
 def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: int, eager_max: int,
                 with_kernel_names: bool = False) -> dict:
     model_cfg = dataclasses.replace(cfg.task.planner_model, **VARIANTS[variant])
-    model = build_model(cfg.task.scene, model_cfg)
+    model = build_model(cfg.task.terrain, model_cfg)
     device = "cuda" if backend_name == "warp" and torch.cuda.is_available() else "cpu"  # warp on CPU: a smoke run
     dtype = torch.float32 if backend_name == "warp" else torch.float64
     like = dict(device=device, dtype=dtype)

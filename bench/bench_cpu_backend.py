@@ -45,7 +45,7 @@ def main() -> None:
     args = parser.parse_args()
 
     cfg = compose_config([f"task={args.task}", f"sampler={args.sampler}", f"mppi.num_samples={args.samples}", f"mppi.horizon={args.horizon}"])
-    model = build_model(cfg.task.scene, cfg.task.planner_model)
+    model = build_model(cfg.task.terrain, cfg.task.planner_model)
     N, H, m = args.samples, args.horizon, model.nu
     start = full_state_template(model, "home")
     qpos0 = torch.tensor(start[1 : 1 + model.nq])[None]

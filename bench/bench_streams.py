@@ -37,7 +37,7 @@ class TaskRollout:
         from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 
         cfg = compose_config([f"task={task}"])
-        model = build_model(cfg.task.scene, cfg.task.planner_model)
+        model = build_model(cfg.task.terrain, cfg.task.planner_model)
         like = dict(device=device, dtype=torch.float32)
         self.qpos0, self.qvel0, controls, self.cost = rollout_inputs(cfg, model, B, N, H, like)
         self.controls = torch.tensor(controls, **like)

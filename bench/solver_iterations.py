@@ -77,7 +77,7 @@ def main() -> None:
 
     results = {"task": args.task, "samples": args.samples, "horizon": args.horizon, "states": steps.tolist(), "variants": {}}
     reference_final = {}
-    base_model = build_model(cfg.task.scene, cfg.task.planner_model)
+    base_model = build_model(cfg.task.terrain, cfg.task.planner_model)
     for variant in args.variants.split(";"):
         model = copy.deepcopy(base_model)
         for assignment in [] if variant == "default" else variant.split(","):

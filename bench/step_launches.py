@@ -68,7 +68,7 @@ def main() -> None:
     from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 
     cfg = compose_config([f"task={args.task}"])
-    model = build_model(cfg.task.scene, cfg.task.planner_model)
+    model = build_model(cfg.task.terrain, cfg.task.planner_model)
     like = dict(device="cpu", dtype=torch.float32)
     qpos0, qvel0, controls, cost = rollout_inputs(cfg, model, 1, args.samples, args.horizon, like)
     backend = WarpRolloutBackend(model, 1, args.samples, args.horizon, device="cpu")

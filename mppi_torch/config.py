@@ -17,7 +17,6 @@ from typing import Any, Dict, List, Optional, Sequence
 
 from omegaconf import MISSING
 
-SCENES = ("flat", "stairs", "big_box")
 CONES = ("pyramidal", "elliptic")
 SOLVERS = ("newton", "cg")  # the two constraint solvers MuJoCo Warp implements
 BACKENDS = ("cpu", "warp")
@@ -79,9 +78,45 @@ class ModelConfig:
 
 
 @dataclass
+class TerrainConfig:
+    """The terrain beside the ground plane: a ``kind`` registered in :mod:`mppi_torch.scenes`
+    (``TERRAIN_KINDS``: flat, stairs, box, ...) and that kind's parameters, e.g. in a task YAML::
+
+        terrain:
+          kind: stairs
+          riser_height: 0.15
+          tread_depth: 0.2
+          num_risers: 10
+          first_riser_x: 1.1
+          landing_end_x: 3.5
+          width: 1.5
+
+    The built-in kinds' parameters are typed fields here, each one required by its kind and an
+    error under another (validate_run_config names it); a kind registered by a user reads its own
+    parameters from the open ``params`` mapping. ``name`` names the compiled MjModel
+    ``go1_<name>`` (default: the kind).
+    """
+
+    kind: str = "flat"
+    name: Optional[str] = None
+    # kind "stairs": risers along +x centred on y = 0, the last step a landing (m)
+    riser_height: Optional[float] = None
+    tread_depth: Optional[float] = None
+    num_risers: Optional[int] = None
+    first_riser_x: Optional[float] = None
+    landing_end_x: Optional[float] = None
+    width: Optional[float] = None
+    # kind "box": a static box resting on z = 0, centre (x, y), full extents (x, y, z) (m)
+    center: Optional[List[float]] = None
+    size: Optional[List[float]] = None
+    # a user-registered kind's parameters (scenes.terrain_kind), passed to its builder as they are
+    params: Dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
 class TaskConfig:
     name: str = MISSING
-    scene: str = MISSING
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
     waypoints: List[WaypointConfig] = MISSING
     cost: CostWeightsConfig = field(default_factory=CostWeightsConfig)
     # per-gait joint noise (hip, thigh, calf), repeated for the four legs
@@ -283,7 +318,7 @@ def validate_run_config(cfg: Any) -> None:
     _check_device(b.device)
 
     t = cfg.task
-    _check(t.scene in SCENES, f"task.scene={t.scene!r}; valid: {list(SCENES)}")
+    _check_terrain(t.terrain)
     _check(len(t.waypoints) >= 1, "task.waypoints must hold at least one waypoint")
     for i, wp in enumerate(t.waypoints):
         _check(len(wp.position) == 3, f"task.waypoints[{i}].position={list(wp.position)} must have 3 values")
@@ -333,6 +368,16 @@ def validate_run_config(cfg: Any) -> None:
     )
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
+
+
+def _check_terrain(terrain: Any) -> None:
+    """task.terrain: a registered kind, with that kind's parameters only, each in range."""
+    from .scenes import check_terrain
+
+    try:
+        check_terrain(terrain)
+    except ValueError as err:
+        raise ConfigError(f"task.terrain.{err}") from None
 
 
 def _check_device(device: str) -> None:

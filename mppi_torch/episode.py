@@ -97,7 +97,7 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
     The plant steps `planner dt / plant dt` times per control step, carries the configured
     disturbances (model changes, pushes from per-episode streams of `seeds`, action delay).
     """
-    planner = build_model(cfg.task.scene, cfg.task.planner_model)
+    planner = build_model(cfg.task.terrain, cfg.task.planner_model)
     plant_model = build_plant_model(cfg)
     substeps = round(cfg.task.control_period / cfg.task.plant_model.timestep)
     if cfg.backend.name == "cpu":
@@ -126,7 +126,7 @@ def _disturbance(cfg: RunConfig) -> DisturbanceConfig:
 
 def build_plant_model(cfg: RunConfig):
     """The plant's MjModel: the task's plant_model physics with the model-level disturbances."""
-    return perturb_plant_model(build_model(cfg.task.scene, cfg.task.plant_model), _disturbance(cfg))
+    return perturb_plant_model(build_model(cfg.task.terrain, cfg.task.plant_model), _disturbance(cfg))
 
 
 @dataclass

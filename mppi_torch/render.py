@@ -307,7 +307,14 @@ def load_run_config(run_dir: Path) -> "RunConfig":
     path = Path(run_dir) / "config.yaml"
     if not path.is_file():
         raise RunDirError(f"{run_dir} has no config.yaml (not an mppi-run directory?)")
-    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(RunConfig), OmegaConf.load(path)))
+    loaded = OmegaConf.load(path)
+    task = loaded.get("task")
+    if task is not None and "scene" in task and "terrain" not in task:
+        # written before terrain was config: task.scene named a paper scene, whose terrain its YAML holds
+        from .scenes import scene_terrain
+
+        task.terrain = OmegaConf.structured(scene_terrain(task.pop("scene")))
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(RunConfig), loaded))
 
 
 def find_traces(run_dir: Path) -> dict[str, Path]:
@@ -364,7 +371,7 @@ def render_episode(
     gl_context_class()  # before build_model imports mujoco, which reads MUJOCO_GL at import
     from .sim.models import build_model
 
-    model = build_model(cfg.task.scene, cfg.task.plant_model)
+    model = build_model(cfg.task.terrain, cfg.task.plant_model)
     goals = np.array([list(w.position) for w in cfg.task.waypoints], dtype=np.float64)  # (W, 3)
     target.parent.mkdir(parents=True, exist_ok=True)
     with FrameRenderer(model, width, height, camera, shadows=shadows, goals=goals) as renderer:

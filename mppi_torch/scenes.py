@@ -3,11 +3,17 @@
 All terrain geoms are static world geoms with ``contype=1, conaffinity=2`` so
 they collide with the robot (``contype=2, conaffinity=1``, see
 :mod:`mppi_torch.robots.go1`) but never with each other.
+
+A task's terrain is config (``task.terrain``, :class:`mppi_torch.config.TerrainConfig`): a kind of
+``TERRAIN_KINDS`` and its parameters. Each kind is one builder function registered with
+:func:`terrain_kind`; the paper's tasks use "flat", "stairs" and "box" with the numbers in
+``conf/task/*.yaml``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import mujoco
@@ -19,7 +25,8 @@ TERRAIN_CONTYPE = 1
 TERRAIN_CONAFFINITY = 2
 
 
-def _terrain_geom(spec: mujoco.MjSpec, friction: float, **attrs) -> mujoco.MjsGeom:
+def terrain_geom(spec: mujoco.MjSpec, friction: float, **attrs) -> mujoco.MjsGeom:
+    """Add a static world geom ``attrs`` with the terrain's contact masks and sliding ``friction``."""
     if not friction >= 0:
         raise ValueError(f"friction={friction!r} must be >= 0")
     geom = spec.worldbody.add_geom(**attrs)
@@ -31,7 +38,7 @@ def _terrain_geom(spec: mujoco.MjSpec, friction: float, **attrs) -> mujoco.MjsGe
 
 def add_flat_ground(spec: mujoco.MjSpec, friction: float = 1.0) -> mujoco.MjsGeom:
     """Add an infinite plane "floor" at z = 0 (size 0 renders as infinite)."""
-    return _terrain_geom(
+    return terrain_geom(
         spec, friction, name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
         size=[0.0, 0.0, 0.05], rgba=[0.5, 0.55, 0.6, 1.0],
     )
@@ -143,13 +150,20 @@ def add_stairs(
     _validate_stairs(num_risers, riser_height, tread_depth, first_riser_x, landing_end_x, width)
     geo = StairsGeometry(num_risers, riser_height, tread_depth, width, first_riser_x, landing_end_x)
     for i, (x0, x1, top) in enumerate(zip(geo.x_starts, geo.x_ends, geo.tops)):
-        _terrain_geom(
+        terrain_geom(
             spec, friction, name=f"stair_{i}", type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[(x1 - x0) / 2, width / 2, top / 2],
             pos=[(x0 + x1) / 2, 0.0, top / 2],
             rgba=[0.6, 0.5, 0.4, 1.0],
         )
     return geo
+
+
+def _validate_box(center: Sequence[float], size: Sequence[float]) -> None:
+    if len(center) != 2:
+        raise ValueError(f"center={center!r} must be (x, y)")
+    if len(size) != 3 or not all(v > 0 for v in size):
+        raise ValueError(f"size={size!r} must be 3 positive full extents (x, y, z)")
 
 
 def add_big_box(
@@ -160,34 +174,138 @@ def add_big_box(
     friction: float = 1.0,
 ) -> mujoco.MjsGeom:
     """Add a static box "big_box" of full extents ``size`` resting on z = 0 at (x, y) ``center``."""
-    if len(center) != 2:
-        raise ValueError(f"center={center!r} must be (x, y)")
-    if len(size) != 3 or not all(v > 0 for v in size):
-        raise ValueError(f"size={size!r} must be 3 positive full extents (x, y, z)")
+    _validate_box(center, size)
     half = [v / 2 for v in size]
-    return _terrain_geom(
+    return terrain_geom(
         spec, friction, name="big_box", type=mujoco.mjtGeom.mjGEOM_BOX,
         size=half, pos=[center[0], center[1], half[2]], rgba=[0.6, 0.5, 0.4, 1.0],
     )
 
 
-def _no_terrain(spec: mujoco.MjSpec, friction: float) -> None:
+# --- terrain kinds: one registered builder function each --------------------------------------
+
+TerrainBuilder = Callable[[mujoco.MjSpec, Any, float], None]
+
+# the typed parameter fields of config.TerrainConfig (kind and name aside); a kind reads some of them
+TERRAIN_FIELDS = ("riser_height", "tread_depth", "num_risers", "first_riser_x", "landing_end_x", "width",
+                  "center", "size", "params")
+
+
+@dataclass(frozen=True)
+class TerrainKind:
+    """A registered terrain kind: its builder, the TerrainConfig fields it reads, its value check."""
+
+    name: str
+    build: TerrainBuilder
+    fields: tuple[str, ...]
+    check: Callable[[Any], None] | None = None
+
+
+# kind -> TerrainKind; the one list of kinds (config validation and the error messages read it)
+TERRAIN_KINDS: dict[str, TerrainKind] = {}
+
+
+def terrain_kind(
+    name: str, *, fields: Sequence[str] = ("params",), check: Callable[[Any], None] | None = None
+) -> Callable[[TerrainBuilder], TerrainBuilder]:
+    """Register ``fn(spec, terrain, friction)`` as the builder of terrain kind ``name``.
+
+    The builder adds the kind's geoms to ``spec`` (through :func:`terrain_geom`, which sets the
+    contact masks and ``friction``); ``terrain`` is the task's ``task.terrain``
+    (:class:`mppi_torch.config.TerrainConfig`). ``fields`` names the TerrainConfig fields the kind
+    reads: each typed one is then required in a task, and a field of another kind is an error
+    naming it. A new kind's parameters go in the open ``params`` mapping (the default ``fields``)::
+
+        @terrain_kind("ramp")
+        def add_ramp(spec, terrain, friction):
+            terrain_geom(spec, friction, name="ramp", type=mujoco.mjtGeom.mjGEOM_BOX, ...)  # terrain.params["slope"]
+
+    and a task YAML then reads ``terrain: {kind: ramp, params: {slope: 0.2}}``. ``check(terrain)``,
+    if given, raises ValueError starting with the bad field's name (``"slope=-1 must be > 0"``);
+    validate_run_config reports it as ``task.terrain.<message>``. The module that registers the
+    kind must be imported before the run's config is validated.
+    """
+    unknown = sorted(set(fields) - set(TERRAIN_FIELDS))
+    if unknown:
+        raise ValueError(f"terrain kind {name!r}: unknown fields {unknown}; TerrainConfig has {list(TERRAIN_FIELDS)}")
+
+    def register(fn: TerrainBuilder) -> TerrainBuilder:
+        if name in TERRAIN_KINDS:
+            raise ValueError(f"terrain kind {name!r} is already registered (by {TERRAIN_KINDS[name].build.__qualname__})")
+        TERRAIN_KINDS[name] = TerrainKind(name, fn, tuple(fields), check)
+        return fn
+
+    return register
+
+
+def _is_set(terrain: Any, field_name: str) -> bool:
+    value = getattr(terrain, field_name, None)
+    return bool(value) if field_name == "params" else value is not None
+
+
+def check_terrain(terrain: Any) -> None:
+    """Raise ValueError, starting with the bad field's name, unless ``terrain`` is a registered kind
+    with all of that kind's typed parameters set, none of another kind's, and values in range."""
+    kind = getattr(terrain, "kind", None)
+    if kind not in TERRAIN_KINDS:
+        raise ValueError(f"kind={kind!r}; valid: {sorted(TERRAIN_KINDS)}")
+    spec = TERRAIN_KINDS[kind]
+    for name in TERRAIN_FIELDS:
+        if name not in spec.fields and _is_set(terrain, name):
+            owners = [k for k, s in TERRAIN_KINDS.items() if name in s.fields]
+            raise ValueError(
+                f"{name}={getattr(terrain, name)!r} is not a parameter of kind {kind!r} (it is one of {owners}); "
+                f"kind {kind!r} takes {list(spec.fields)}"
+            )
+    missing = [n for n in spec.fields if n != "params" and getattr(terrain, n, None) is None]
+    if missing:
+        raise ValueError(f"{missing[0]} is missing: kind {kind!r} needs {[n for n in spec.fields if n != 'params']}")
+    if spec.check is not None:
+        spec.check(terrain)
+
+
+STAIRS_FIELDS = ("riser_height", "tread_depth", "num_risers", "first_riser_x", "landing_end_x", "width")
+
+
+def _check_stairs(t: Any) -> None:
+    _validate_stairs(t.num_risers, t.riser_height, t.tread_depth, t.first_riser_x, t.landing_end_x, t.width)
+
+
+def _check_box(t: Any) -> None:
+    _validate_box(list(t.center), list(t.size))
+
+
+@terrain_kind("flat", fields=())
+def _no_terrain(spec: mujoco.MjSpec, terrain: Any, friction: float) -> None:
     """Flat scene: the ground plane alone."""
 
 
-def _add_stairs_default(spec: mujoco.MjSpec, friction: float) -> None:
-    add_stairs(spec, friction=friction)
+@terrain_kind("stairs", fields=STAIRS_FIELDS, check=_check_stairs)
+def _stairs_from_config(spec: mujoco.MjSpec, terrain: Any, friction: float) -> None:
+    add_stairs(spec, friction=friction, **{name: getattr(terrain, name) for name in STAIRS_FIELDS})
 
 
-def _add_big_box_default(spec: mujoco.MjSpec, friction: float) -> None:
-    add_big_box(spec, friction=friction)
+@terrain_kind("box", fields=("center", "size"), check=_check_box)
+def _box_from_config(spec: mujoco.MjSpec, terrain: Any, friction: float) -> None:
+    add_big_box(spec, center=list(terrain.center), size=list(terrain.size), friction=friction)
 
 
-SCENES: dict[str, Callable[[mujoco.MjSpec, float], None]] = {
-    "flat": _no_terrain,
-    "stairs": _add_stairs_default,
-    "big_box": _add_big_box_default,
-}
+# The scene names before terrain was config: the paper task whose conf/task YAML holds that terrain,
+# so that build_scene("stairs") / build_model("stairs", ...) still build the paper's terrains.
+SCENES: dict[str, str] = {"flat": "walk_straight", "stairs": "stairs", "big_box": "big_box"}
+TASK_CONF_DIR = Path(__file__).resolve().parent.parent / "conf" / "task"
+
+
+def scene_terrain(scene: str) -> Any:
+    """The TerrainConfig of a scene name of ``SCENES``, read from its paper task's YAML."""
+    from omegaconf import OmegaConf
+
+    from .config import TerrainConfig
+
+    if scene not in SCENES:
+        raise ValueError(f"unknown scene {scene!r}; choose one of {sorted(SCENES)} (or pass a TerrainConfig)")
+    node = OmegaConf.load(TASK_CONF_DIR / f"{SCENES[scene]}.yaml").terrain
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TerrainConfig), node))
 
 
 def _add_viewing(spec: mujoco.MjSpec) -> None:
@@ -209,24 +327,26 @@ def _add_viewing(spec: mujoco.MjSpec) -> None:
     )
 
 
-def build_scene(scene: str, *, terrain_friction: float = 1.0, **robot_kwargs: Any) -> mujoco.MjSpec:
-    """Flat ground + the named terrain + Go1 (+ light and "tracking" camera).
+def build_scene(terrain: Any, *, terrain_friction: float = 1.0, **robot_kwargs: Any) -> mujoco.MjSpec:
+    """Flat ground + the terrain + Go1 (+ light and "tracking" camera), named ``go1_<terrain name>``.
 
     Args:
-        scene: one of ``SCENES`` ("flat", "stairs", "big_box").
+        terrain: a :class:`mppi_torch.config.TerrainConfig` (``task.terrain``), or the name of a
+            paper scene of ``SCENES`` ("flat", "stairs", "big_box"), whose terrain its task YAML holds.
         terrain_friction: sliding friction of all terrain geoms.
         **robot_kwargs: forwarded to :func:`mppi_torch.robots.go1.build_go1`.
 
     Raises:
-        ValueError: unknown scene name.
+        ValueError: unknown scene name or terrain kind, or a terrain parameter out of range.
     """
-    if scene not in SCENES:
-        raise ValueError(f"unknown scene {scene!r}; choose one of {sorted(SCENES)}")
+    if isinstance(terrain, str):
+        terrain = scene_terrain(terrain)
+    check_terrain(terrain)
     spec = mujoco.MjSpec()
-    spec.modelname = f"go1_{scene}"
+    spec.modelname = f"go1_{terrain.name or terrain.kind}"
     spec.compiler.degree = False  # everything in this package is in radians
     add_flat_ground(spec, friction=terrain_friction)
-    SCENES[scene](spec, terrain_friction)
+    TERRAIN_KINDS[terrain.kind].build(spec, terrain, terrain_friction)
     build_go1(spec, **robot_kwargs)
     _add_viewing(spec)
     return spec

@@ -106,7 +106,7 @@ def test_warp_plant_state_round_trip_on_warps_cpu_device():
     from mppi_torch.sim.mujoco_warp import WarpPlant
 
     cfg = compose_config([])
-    model = build_model(cfg.task.scene, cfg.task.plant_model)
+    model = build_model(cfg.task.terrain, cfg.task.plant_model)
     plant = WarpPlant(model, 2, cfg.task.start_keyframe, device="cpu")
     ctrl = torch.tensor(model.key(cfg.task.start_keyframe).ctrl, dtype=torch.float32).expand(2, -1) + 0.1
     active = torch.tensor([True, True])

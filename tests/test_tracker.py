@@ -9,7 +9,6 @@ from mppi_torch.tasks.tracker import WaypointTracker
 def make_task(waits=(0, 0), tilt=60.0):
     return TaskConfig(
         name="toy",
-        scene="flat",
         waypoints=[
             WaypointConfig(position=[0.0, 0.0, 0.27], gait="in_place", wait_steps=waits[0]),
             WaypointConfig(position=[1.0, 0.0, 0.27], cmd_vel=[0.2, 0.0], gait="walk_fast", wait_steps=waits[1]),

@@ -257,7 +257,7 @@ from rollout_inputs import rollout_inputs
 jobs = []
 for task in ("walk_straight", "stairs", "big_box"):
     cfg = compose_config([f"task={task}"])
-    model = build_model(cfg.task.scene, cfg.task.planner_model)
+    model = build_model(cfg.task.terrain, cfg.task.planner_model)
     qpos0, qvel0, controls, cost = rollout_inputs(cfg, model, 2, 2, 3, dict(dtype=torch.float32))
     backend = WarpRolloutBackend(model, 2, 2, 3, device="cpu")
     jobs.append((backend, qpos0, qvel0, torch.tensor(controls, dtype=torch.float32), cost))

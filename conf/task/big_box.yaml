@@ -1,6 +1,10 @@
 # Large obstacle: a 0.8 x 0.8 x 0.35 m box centred at x = 1 m; climb on and stand on it
 name: big_box
-scene: big_box
+terrain:
+  kind: box
+  name: big_box        # the model is go1_big_box
+  center: [1.0, 0.0]   # m, (x, y); the box rests on z = 0
+  size: [0.8, 0.8, 0.35]  # m, full extents (x, y, z)
 waypoints:
   - {position: [0.0, 0.0, 0.27], cmd_vel: [0.0, 0.0], gait: in_place, wait_steps: 50, threshold: 0.2}
   - {position: [0.4, 0.0, 0.27], cmd_vel: [0.5, 0.0], gait: walk, wait_steps: 0, threshold: 0.2}

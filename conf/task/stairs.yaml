@@ -1,6 +1,13 @@
 # Stair climbing: 10 risers of 0.15 m, 0.2 m treads, landing at 1.5 m, goal at x = 3.3 m
 name: stairs
-scene: stairs
+terrain:
+  kind: stairs
+  riser_height: 0.15   # m, each of num_risers steps
+  tread_depth: 0.2     # m
+  num_risers: 10       # the last step is the landing
+  first_riser_x: 1.1   # m, x of the first riser face
+  landing_end_x: 3.5   # m, where the landing (from x = 2.9) ends
+  width: 1.5           # m, centred on y = 0
 waypoints:
   - {position: [0.0, 0.0, 0.27], cmd_vel: [0.0, 0.0], gait: in_place, wait_steps: 50, threshold: 0.2}
   - {position: [0.8, 0.0, 0.27], cmd_vel: [0.2, 0.0], gait: walk, wait_steps: 0, threshold: 0.2}

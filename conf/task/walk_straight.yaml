@@ -1,6 +1,7 @@
 # Flat-ground walking, 1 m straight ahead (reference study's walk_straight)
 name: walk_straight
-scene: flat
+terrain:
+  kind: flat
 waypoints:
   - {position: [0.0, 0.0, 0.27], cmd_vel: [0.0, 0.0], gait: in_place, wait_steps: 0, threshold: 0.2}
   - {position: [1.0, 0.0, 0.27], cmd_vel: [0.2, 0.0], gait: walk_fast, wait_steps: 0, threshold: 0.2}

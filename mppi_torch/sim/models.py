@@ -4,19 +4,20 @@ from __future__ import annotations
 
 import mujoco
 
-from ..config import ModelConfig
+from ..config import ModelConfig, TerrainConfig
 from ..scenes import build_scene
 
 
-def build_model(scene: str, model: ModelConfig) -> mujoco.MjModel:
-    """The Go1 in `scene` with the physics options of `model` (cone, gains, override, ...).
+def build_model(terrain: TerrainConfig | str, model: ModelConfig) -> mujoco.MjModel:
+    """The Go1 on `terrain` (``task.terrain``, or a paper scene name of ``scenes.SCENES``: "flat",
+    "stairs", "big_box") with the physics options of `model` (cone, gains, override, ...).
 
     The contact override is baked into the geoms rather than set as MuJoCo's enable flag:
     the same trajectories on the CPU, and the one form MuJoCo Warp accepts, so both backends
     plan with one model.
     """
     spec = build_scene(
-        scene,
+        terrain,
         kp=model.kp,
         kv=model.kv,
         cone=model.cone,
