@@ -19,29 +19,19 @@ if TYPE_CHECKING:
 COMPARISON_COLUMNS: tuple[str, ...] = (
     "task", "method", "successes", "n", "success_pct", "success_ci_low", "success_ci_high", "best", "p_vs_best",
 )
-# Two tables as likely as the observed one are told apart only by rounding: scipy's relative slack.
-_SAME_PROBABILITY = 1.0 + 1e-7
 
 
 def fisher_exact_p(successes_a: int, n_a: int, successes_b: int, n_b: int) -> float:
-    """Two-sided Fisher exact p-value of the 2x2 table [[s_a, n_a - s_a], [s_b, n_b - s_b]].
-
-    The sum of the hypergeometric probabilities of every table with the same margins that is no
-    more likely than the observed one (scipy.stats.fisher_exact's two-sided convention).
-    """
+    """Two-sided Fisher exact p-value of the 2x2 table [[s_a, n_a - s_a], [s_b, n_b - s_b]]
+    (scipy.stats.fisher_exact: the sum of the probabilities of the tables with the same margins
+    that are no more likely than the observed one)."""
     for name, s, n in (("a", successes_a, n_a), ("b", successes_b, n_b)):
         if n < 1 or not 0 <= s <= n:
             raise ValueError(f"group {name}: successes={s} of n={n}; need n >= 1 and 0 <= successes <= n")
-    total_successes = successes_a + successes_b
-    total = n_a + n_b
+    from scipy.stats import fisher_exact
 
-    def probability(k: int) -> float:  # k successes in group a, margins fixed
-        return math.comb(n_a, k) * math.comb(n_b, total_successes - k) / math.comb(total, total_successes)
-
-    observed = probability(successes_a)
-    lowest, highest = max(0, total_successes - n_b), min(n_a, total_successes)
-    p = sum(q for q in map(probability, range(lowest, highest + 1)) if q <= observed * _SAME_PROBABILITY)
-    return min(1.0, p)
+    _, p = fisher_exact([[successes_a, n_a - successes_a], [successes_b, n_b - successes_b]], alternative="two-sided")
+    return min(1.0, float(p))
 
 
 def pool_cells(df: "pd.DataFrame", where: Mapping[str, Sequence] | None = None) -> "pd.DataFrame":

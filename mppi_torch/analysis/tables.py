@@ -15,8 +15,8 @@ Conventions (shared by every output of :mod:`mppi_torch.analysis`):
   cap-consistent at all (Normal 60 % with mean 1358.0 needs 2 failures summing < 6790 - 3 steps),
   so there failures evidently count at the step they ended: ``steps="recorded"`` in
   :func:`format_table` reproduces that convention.
-* **Success CI**: Wilson score interval, 95 %, in percent.
-* **Steps CIs / time CIs**: percentile bootstrap (``n_boot`` resamples) of the mean over episodes,
+* **Success CI**: Wilson score interval, 95 %, in percent (``scipy.stats.binomtest(...).proportion_ci``).
+* **Steps CIs / time CIs**: percentile bootstrap (``scipy.stats.bootstrap``, ``n_boot`` resamples) of the mean over episodes,
   95 %. Each (task, method) group draws from its own ``np.random.Generator`` seeded from
   ``(seed, task, method)``, so a group's CI does not depend on which other groups are present.
 * **Steps**: ``steps_success_*`` is over successful episodes only; ``steps_capped_*`` counts every
@@ -270,32 +270,37 @@ def _drop_repeated_episodes(df: "pd.DataFrame") -> "pd.DataFrame":
 
 
 def wilson_interval(successes: int, n: int, z: float = _Z95) -> tuple[float, float]:
-    """Wilson score interval for a binomial proportion, as fractions in [0, 1]; (nan, nan) if n == 0."""
+    """Wilson score interval for a binomial proportion, as fractions in [0, 1]; (nan, nan) if n == 0.
+
+    scipy.stats.binomtest(k, n).proportion_ci(method="wilson") at the confidence level of ``z``
+    (two-sided; the default z is the 95 % one).
+    """
     if n <= 0:
         return (math.nan, math.nan)
-    p = successes / n
-    denom = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    from scipy.stats import binomtest
+
+    level = 0.95 if z == _Z95 else 2.0 * NormalDist().cdf(z) - 1.0
+    ci = binomtest(int(successes), int(n)).proportion_ci(confidence_level=level, method="wilson")
     # The exact bounds at 0/n and n/n are 0 and 1; pin them so float noise never shows as 2.8e-17.
-    low = 0.0 if successes == 0 else max(0.0, centre - half)
-    high = 1.0 if successes == n else min(1.0, centre + half)
+    low = 0.0 if successes == 0 else max(0.0, float(ci.low))
+    high = 1.0 if successes == n else min(1.0, float(ci.high))
     return (low, high)
 
 
 def bootstrap_mean_ci(
     values: np.ndarray, rng: np.random.Generator, n_boot: int = 2000, level: float = 0.95
 ) -> tuple[float, float]:
-    """Percentile bootstrap CI of the mean; (nan, nan) for fewer than two values."""
+    """Percentile bootstrap CI of the mean (scipy.stats.bootstrap, ``n_boot`` resamples drawn from
+    ``rng``); NaNs dropped; (nan, nan) for fewer than two values."""
     x = np.asarray(values, dtype=float)
     x = x[~np.isnan(x)]
     if x.size < 2 or n_boot < 1:
         return (math.nan, math.nan)
-    idx = rng.integers(0, x.size, size=(n_boot, x.size))
-    means = x[idx].mean(axis=1)
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile(means, [alpha, 1.0 - alpha])
-    return (float(low), float(high))
+    from scipy.stats import bootstrap
+
+    ci = bootstrap((x,), np.mean, n_resamples=n_boot, confidence_level=level, method="percentile",
+                   vectorized=True, random_state=rng).confidence_interval
+    return (float(ci.low), float(ci.high))
 
 
 def _mean_std(values: np.ndarray, ddof: int) -> tuple[float, float]:
