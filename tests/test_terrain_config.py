@@ -231,3 +231,18 @@ def test_a_registered_kind_is_one_builder_with_its_params_from_config() -> None:
             compose_config(["task.terrain.kind=hill"])
     finally:
         del TERRAIN_KINDS["test_wall"]
+
+
+def test_a_run_dir_written_with_task_scene_still_loads(tmp_path) -> None:
+    """mppi-render reads config.yaml of runs made before task.terrain: scene names a paper terrain."""
+    from omegaconf import OmegaConf
+
+    from mppi_torch.render import load_run_config
+
+    for task, scene in (("big_box", "big_box"), ("stairs", "stairs"), ("walk_straight", "flat")):
+        cfg = compose_config([f"task={task}"])
+        old = OmegaConf.to_container(OmegaConf.structured(cfg))
+        del old["task"]["terrain"]
+        old["task"]["scene"] = scene
+        (tmp_path / "config.yaml").write_text(OmegaConf.to_yaml(old))
+        assert load_run_config(tmp_path).task.terrain == cfg.task.terrain
