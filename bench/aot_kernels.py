@@ -1,15 +1,17 @@
 """Compile MuJoCo Warp's CUDA kernels ahead of time, on a machine without a GPU; pack the cache.
 
-    python bench/aot_kernels.py --arch 90 --tasks walk_straight,stairs,big_box --out .warpcache/warp_cache.tgz
+    python bench/aot_kernels.py --arch 90 --tasks walk_straight,stairs,big_box --out warp_cache.tgz
 
-A cold GPU machine spends 2+ minutes compiling mujoco_warp's kernels before the first step
-(docs/results/h100_session2). Warp's NVRTC compiles for any CUDA arch without a GPU, so this runs
-the episode code of each task on Warp's CPU device, records every (module, block_dim) that a CUDA
+For your own GPU machine with a cold Warp kernel cache (a fresh container, a node without network
+or build time to spare): its first step would spend minutes compiling mujoco_warp's kernels. Warp's NVRTC compiles for any CUDA arch without a GPU, so this runs the
+episode code of each task on Warp's CPU device, records every (module, block_dim) that a CUDA
 launch of the same call would load (a CPU launch resolves block_dim to 1, a CUDA one keeps the
 requested value or 256), compiles each for ``--arch`` into Warp's kernel cache layout and packs
-the CUDA artifacts. ``bench/gpu_session.sh`` unpacks ``.warpcache/warp_cache.tgz`` into
-``~/.cache`` on the device; Warp then finds the modules by hash ("(cached)" in its load log) and
-compiles only what this run did not reach. Prints JSON: modules compiled, seconds, archive size.
+the CUDA artifacts. On the GPU machine, ``mkdir -p ~/.cache && tar xzf warp_cache.tgz -C ~/.cache``
+puts them where Warp looks; it then finds the modules by hash ("(cached)" in its load log) and
+compiles only what this run did not reach (the tile-Cholesky kernels, which need the driver to
+link). The same versions of warp-lang and mujoco-warp must be installed on both machines.
+Prints JSON: modules compiled, seconds, archive size.
 """
 
 from __future__ import annotations
@@ -95,7 +97,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--arch", type=int, default=90, help="CUDA arch (90: H100 and H200)")
     parser.add_argument("--tasks", default="walk_straight,stairs,big_box")
-    parser.add_argument("--out", default=".warpcache/warp_cache.tgz")
+    parser.add_argument("--out", default="warp_cache.tgz")
     args = parser.parse_args()
 
     import warp as wp
