@@ -1,7 +1,7 @@
 """Kernel launches in one mjw.step of a task's planning model, counted on Warp's CPU device.
 
 At N = 1024 a MuJoCo Warp step on the H100 is bound by per-launch latency more than by compute
-(docs/results/h100_session9), so the kernels a step launches say much of what it costs there, and
+(docs/results/benchmarks), so the kernels a step launches say much of what it costs there, and
 counting them needs no GPU. This wraps Warp's launch, steps N worlds on the CPU device from the
 states that a rollout of random controls around the standing pose reaches (feet in contact), and
 counts the launches of one step with the Newton solver capped at 1 and at 2 iterations: their

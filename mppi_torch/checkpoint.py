@@ -1,8 +1,8 @@
 """Checkpoints of a batch of episodes in flight, so that a killed long job resumes where it was.
 
-A lockstep batch runs until its last episode ends (up to max_steps control steps), which on a
-GPU machine with a 10-minute call limit, or a cluster job with a wall-clock limit, can be longer
-than one process lives. A checkpoint holds everything the control loop carries from one step to
+A lockstep batch runs until its last episode ends (up to max_steps control steps), which under a
+job scheduler's wall-clock limit, or on a pre-emptible machine, can be longer than one process
+lives. A checkpoint holds everything the control loop carries from one step to
 the next: the plant's physics state, each controller's nominal and generator states, the
 tracker's progress, the disturbance streams, and the trace so far. It is written atomically and
 tagged with a fingerprint of the job, so a checkpoint of another job is never resumed.

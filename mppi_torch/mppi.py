@@ -18,7 +18,7 @@ from .samplers import SampleBatch, Sampler, is_integer
 WEIGHTINGS = ("softmax", "minmax")
 NOMINAL_MODES = ("trajectory", "knots")
 # where a delay-aware planner's knots lie: over the whole horizon, the steps already sent then
-# overwritten (session 25's planner); or over the steps from the last action sent on, that
+# overwritten ("horizon"); or over the steps from the last action sent on, that
 # knot held, so every sample continues from what the plant will apply
 DELAY_SAMPLINGS = ("horizon", "after_sent")
 # what a trajectory-mode sample perturbs: the curve through the knots read off the nominal (the
@@ -129,8 +129,7 @@ class MPPIController:
     the pending actions. At the start the planner assumes the initial trajectory is pending, where a
     delayed plant (mppi_torch.sim.disturbances) repeats the first action it gets.
     The plan then reaches only H - d steps past the actions sent; a horizon lengthened by d keeps
-    the undelayed look-ahead (CubicSpline-k4 on the stairs delayed 4 steps: 17/20 with H = 44, 9/20
-    with H = 40; docs/results/cpu_delay_aware/).
+    the undelayed look-ahead (the delay-aware study in docs/results/ measures both).
     delay_sampling says where the sampler's knots lie then: 'horizon' spreads them over all H steps
     and overwrites the first d, so a sample's free part need not start where the sent actions end
     (a jump at step d, for splines a knot's worth of noise); 'after_sent' spreads them over steps
@@ -138,8 +137,8 @@ class MPPIController:
     the last action sent, held, so every sample continues from it. The price is a limit on how far
     the action sent can move per iteration: step d carries only the window basis' weight at its
     step 1 of the knot noise (std 0.26 sigma for CubicSpline-k4, 0.08 for Bezier-cp4 at H = 40,
-    d = 4), which on the stairs leaves the planner too sluggish to climb
-    (docs/results/cpu_delay_aware/). For Normal the two differ only in which draws go where.
+    d = 4), so the action sent changes more slowly from one iteration to the next. For Normal the
+    two differ only in which draws go where.
 
     sample_around (trajectory mode) says what the knot noise perturbs: 'knots', the paper's
     sampler, reads the knots off the nominal and samples the curve through them, so a basis that
@@ -147,9 +146,7 @@ class MPPIController:
     (for Bezier a smoothed, shrunk copy, exact only at the end points: at step 0, the action the
     paper's planner sends, but not at the step d a delay-aware planner sends); 'nominal' adds the
     interpolated noise to the nominal itself (`Sampler.perturb`), so the update moves the nominal
-    only by the weighted noise. Bezier-cp4 then walks flat ground in a third of the steps, and
-    walks with a 160 ms delay assumed where around its knots it stalls
-    (docs/results/cpu_sample_around/, docs/results/cpu_delay_aware/).
+    only by the weighted noise, and the step a delay-aware planner sends is the nominal's own.
     """
 
     def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:

@@ -113,7 +113,8 @@ def test_load_runs_reads_results_older_than_noise_correlation_as_independent_noi
 
 
 def test_results_older_than_the_disturbances_are_read_as_undisturbed(tmp_path: Path):
-    # session 24: the stairs delay report lost a nominal k4 episode written before the delay existed
+    # rows written before the disturbance columns existed must join a sweep that has them, as undisturbed
+    # episodes, not be dropped from its report
     write_results(tmp_path / "old", [row(seed=0)])
     write_results(tmp_path / "new", [row(seed=1, push_impulse=0.0, friction_scale=0.05, payload_mass=0.0, action_delay_steps=4)])
     old = load_runs([tmp_path / "old", tmp_path / "new"]).sort_values("seed").iloc[0]

@@ -72,8 +72,8 @@ def test_the_real_time_budget_is_the_episodes_control_period(tmp_path):
 
 
 def test_dodged_points_stay_nearer_their_own_value_than_any_other():
-    # Normal swept over the lengths, the other methods only at 0: the session-22 plot put
-    # Normal's ell = 1.5 at 0.9 because the shift scaled with that method's own span
+    # Normal swept over the lengths, the other methods only at 0: a dodge that scaled with each
+    # method's own span would move Normal's ell = 1.5 to 0.9, nearer another value than its own
     values = np.array([0.0, 1.5, 3.25, 6.5, 13.0, 26.0])
     for index in range(5):
         moved = dodged(values, values, index, 5)

@@ -1,5 +1,5 @@
 """Every experiment in conf/experiment/ expands into valid, distinctly named jobs, so a typo in a
-GPU-only sweep is caught here and not on the device machine."""
+GPU-only sweep is caught here, on any machine, and not only once a GPU runs it."""
 
 from pathlib import Path
 

@@ -1,14 +1,12 @@
-"""The issue's long GPU episode: stairs with CubicSpline-k4 at N = 1024 (GPU only; skipped without CUDA).
+"""The long GPU episode: stairs with CubicSpline-k4 at N = 1024 (GPU only; skipped without CUDA).
 
-In its own file, named to be collected after the short GPU tests, so that a device call that runs
-out of time has their results first.
+In its own file, named to be collected after the short GPU tests, so that a GPU test run cut short
+by a time limit has their results first.
 
 MuJoCo Warp on CUDA is not run-to-run deterministic (float atomics), so this closed-loop episode is
-a draw even with its fixed seed. With a 3000-step cap it passed 3 times in 5 (H200: session 6 once
-of 2, session 8; H100, session 10: it timed out at x = 2.87 m of 3.3 beside a sweep, then passed
-alone in 168 s). Its failures were time-outs on the upper flights, not falls, and the paper's
-episodes run to 4000 steps, so it now has the paper's cap: a failure still means the controller
-did not reach the top in the paper's time (docs/results/h100_session10).
+a draw even with its fixed seed. It runs to the paper's 4000-step cap: the episode's failures at a
+shorter cap were time-outs on the upper flights, not falls, so a failure here means the controller
+did not reach the top in the paper's time.
 """
 
 import pytest

@@ -1,7 +1,7 @@
 # @package _global_
 # Sample efficiency on a GPU: one job per N packs the 5 methods x 2 seeds; the jobs run side by
 # side on CUDA streams. The cap is 2500 steps (the CPU stairs runs that succeed take <= 2000), so
-# the widest job fits a device session; their ms per iteration include the other jobs' contention,
+# the widest job ends in minutes on one GPU; their ms per iteration include the other jobs' contention,
 # so give the report the bench's clean times:  mppi-report DIR --timing bench_warp.json
 #   mppi-run -m experiment=sample_efficiency_batched
 defaults:
