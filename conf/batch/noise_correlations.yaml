@@ -1,6 +1,6 @@
 # @package _global_
 # Temporally correlated knot noise (sampler.noise_correlation, in control steps) packed into one job:
-# Normal at the three correlation lengths that succeeded on the CPU (docs/results/cpu_normal_correlation:
+# Normal at the three correlation lengths that succeeded on the CPU (docs/results/normal_correlation:
 # 3.25-13 steps; 1.5 and 26 failed), and the paper's CubicSpline-k4 with its knots correlated over their
 # spacing (13 steps at H = 40). num_episodes seeds each.
 batch_samplers:

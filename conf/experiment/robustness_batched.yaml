@@ -1,7 +1,7 @@
 # @package _global_
 # Robustness to pushes on a GPU: one job per push impulse packs the 5 methods x 5 seeds; the jobs
 # run side by side on CUDA streams. Pushes: every 2 s, 0.1 s long, random horizontal direction,
-# plant only. Impulses reach 32 N s because on the CPU (docs/results/cpu_robustness) every
+# plant only. Impulses reach 32 N s because on the CPU (docs/results/robustness_push_cpu) every
 # structured method absorbed 8 N s and only 16-24 N s told them apart.
 # The cap is 3000 steps (the CPU walk runs that succeed take <= 2300).
 #   mppi-run -m experiment=robustness_batched

@@ -1,7 +1,7 @@
 # @package _global_
 # Robustness to actuation delay on a GPU: the plant executes the action chosen d control steps
 # (d x 10 ms) earlier; the planner does not know. One job per d packs the 5 methods x 5 seeds.
-# On the CPU (docs/results/cpu_robustness_axes) 2 and 4 steps changed nothing; 12 began to separate
+# On the CPU (docs/results/robustness_axes_cpu) 2 and 4 steps changed nothing; 12 began to separate
 # the methods. Seeds 10-14, so its d = 0 job adds nominal episodes instead of repeating robustness_batched's.
 #   mppi-run -m experiment=robustness_delay_batched
 defaults:

@@ -1,7 +1,7 @@
 # @package _global_
 # Robustness to a slipperier floor on a GPU: every plant geom's sliding friction is scaled; the
 # planning model keeps the nominal friction. The feet's 0.8 wins in a foot contact (priority 1),
-# so the plant's friction coefficient is 0.8 x scale. On the CPU (docs/results/cpu_robustness_axes)
+# so the plant's friction coefficient is 0.8 x scale. On the CPU (docs/results/robustness_axes_cpu)
 # every structured method still walked at scale 0.1, only slower. One job per scale packs the
 # 5 methods x 5 seeds (seeds 5-9, so its nominal job adds episodes instead of repeating
 # robustness_batched's).
