@@ -1,7 +1,8 @@
 """Checkpoints of a batch of episodes in flight, so that a killed long job resumes where it was.
 
 A lockstep batch runs until its last episode ends (up to max_steps control steps), which under a
-cluster job's or a shared machine's wall-clock limit can be longer than one process lives. A checkpoint holds everything the control loop carries from one step to
+job scheduler's wall-clock limit, or on a pre-emptible machine, can be longer than one process
+lives. A checkpoint holds everything the control loop carries from one step to
 the next: the plant's physics state, each controller's nominal and generator states, the
 tracker's progress, the disturbance streams, and the trace so far. It is written atomically and
 tagged with a fingerprint of the job, so a checkpoint of another job is never resumed.
