@@ -330,7 +330,7 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
     try:
         cls = sampler_class(s._target_)
     except ValueError as err:
-        raise ConfigError(f"{key}._target_: {err}") from None
+        raise ConfigError(f"{key}.{err}" if str(err).startswith("_target_") else f"{key}: {err}") from None
     if not cls.one_knot_per_step:
         _check(s.num_knots is not None, f"{key} {cls.name!r} needs {key}.num_knots (2 <= K <= H={horizon})")
         _check(2 <= s.num_knots <= horizon, f"{key}.num_knots K={s.num_knots} must satisfy 2 <= K <= H={horizon}")

@@ -29,15 +29,15 @@ def sampler_class(target: str) -> type[Sampler]:
         try:
             cls = get_class(target)
         except Exception as err:  # ImportError, AttributeError, Hydra's wrapping of either
-            raise ValueError(f"sampler _target_={target!r} cannot be imported ({type(err).__name__}); a sampler class "
-                             f"is named by its module path, e.g. mppi_torch.samplers.CubicSplineSampler") from None
+            raise ValueError(f"_target_={target!r} cannot be imported ({type(err).__name__}); a sampler class is named "
+                             "by its module path in an installed package, e.g. mppi_torch.samplers.CubicSplineSampler") from None
     else:
         known = registered_samplers()
         if target not in known:
             raise ValueError(f"unknown sampler {target!r}; choose one of {sorted(known)}")
         cls = known[target]
     if not (isinstance(cls, type) and issubclass(cls, Sampler)):
-        raise ValueError(f"sampler _target_={target!r} is not a subclass of mppi_torch.samplers.Sampler")
+        raise ValueError(f"_target_={target!r} is not a subclass of mppi_torch.samplers.Sampler")
     return cls
 
 

@@ -1,0 +1,51 @@
+"""The out-of-tree sampler example (examples/custom_sampler) installs as a package of its own and
+runs in a sweep beside a built-in sampler, from Hydra's config search path, into mppi-report."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "custom_sampler"
+
+
+@pytest.fixture(scope="module")
+def installed_example(tmp_path_factory) -> dict:
+    """The environment of a process that has the example installed (into a folder of its own:
+    --target keeps the test environment as it was; --no-build-isolation builds it offline)."""
+    site = tmp_path_factory.mktemp("site")
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
+                    "--target", str(site), str(EXAMPLE)], check=True, capture_output=True, text=True)
+    assert (site / "mppi_bspline" / "conf" / "sampler" / "bspline.yaml").is_file()  # the config ships
+    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
+
+
+@pytest.mark.slow
+def test_a_plugin_sampler_sweeps_beside_cubic_and_reaches_the_report(installed_example, tmp_path):
+    sweep = tmp_path / "sweep"
+    run = subprocess.run(
+        [sys.executable, "-m", "mppi_torch.app", "-m", "hydra.searchpath=[pkg://mppi_bspline.conf]",
+         "sampler=bspline,cubic", "max_steps=15", "mppi.num_samples=6", "progress=false", "save_trace=false",
+         f"hydra.sweep.dir={sweep}"],
+        cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    rows = [json.loads(p.read_text())[0] for p in sorted(sweep.glob("*/results.json"))]
+    assert sorted((r["method"], r["sampler"], r["steps_run"]) for r in rows) == [
+        ("BSpline-k6", "bspline", 15), ("CubicSpline-k4", "cubic", 15)]
+    report = subprocess.run([sys.executable, "-m", "mppi_torch.analysis.report", str(sweep), "--out", str(tmp_path / "report")],
+                            cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=600)
+    assert report.returncode == 0, report.stderr
+    tables = (tmp_path / "report" / "tables.md").read_text()
+    assert "| BSpline-k6 |" in tables and "| CubicSpline-k4 |" in tables
+
+
+def test_an_unknown_sampler_target_is_one_line_naming_it(installed_example, tmp_path):
+    run = subprocess.run([sys.executable, "-m", "mppi_torch.app", "sampler._target_=their_pkg.Missing", "max_steps=1"],
+                         cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2
+    assert run.stderr.strip().count("\n") == 0
+    assert "sampler._target_='their_pkg.Missing' cannot be imported" in run.stderr
