@@ -6,15 +6,12 @@ Outside a Hydra app (notebooks, tests, the sweep checks) `compose_config` compos
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
-from .config import ConfigError, RunConfig, SamplerConfig, check_overrides, validate_run_config
+from .config import CONF_DIR, ConfigError, RunConfig, SamplerConfig, check_overrides, validate_run_config
 from .rows import DIRNAME_EXCLUDED_KEYS
-
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
 
 def register_configs() -> None:

@@ -13,9 +13,12 @@ import difflib
 import math
 import typing
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence
 
 from omegaconf import MISSING
+
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"  # the config groups mppi-run composes
 
 CONES = ("pyramidal", "elliptic")
 SOLVERS = ("newton", "cg")  # the two constraint solvers MuJoCo Warp implements
@@ -118,6 +121,20 @@ class TerrainConfig:
     params: Dict[str, Any] = field(default_factory=dict)
 
 
+# The paper tasks' terrains by the names their scenes had: the task YAML (conf/task/) holding each
+PAPER_SCENES: dict[str, str] = {"flat": "walk_straight", "stairs": "stairs", "big_box": "big_box"}
+
+
+def paper_terrain(scene: str) -> "TerrainConfig":
+    """The TerrainConfig of a paper scene ("flat", "stairs", "big_box"), read from its task's YAML."""
+    from omegaconf import OmegaConf
+
+    if scene not in PAPER_SCENES:
+        raise ValueError(f"unknown scene {scene!r}; choose one of {sorted(PAPER_SCENES)} (or give a TerrainConfig)")
+    node = OmegaConf.load(CONF_DIR / "task" / f"{PAPER_SCENES[scene]}.yaml").terrain
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TerrainConfig), node))
+
+
 @dataclass
 class TaskConfig:
     name: str = MISSING
@@ -176,6 +193,10 @@ class BackendConfig:
     nthread: Optional[int] = None  # CPU rollout threads; None = one per core
     device: str = "cpu"  # torch device for sampling, costs and the update
     dtype: str = "float64"
+    # MuJoCo Warp rollouts: contacts and constraint rows per world the buffers hold (None: a margin
+    # over the peaks a CPU probe of the planning model finds, mppi_torch.sim.mujoco_warp.default_capacity)
+    nconmax: Optional[int] = None
+    njmax: Optional[int] = None
 
 
 WEIGHTINGS = ("softmax", "minmax")
@@ -372,6 +393,9 @@ def validate_run_config(cfg: Any) -> None:
     b = cfg.backend
     _check(b.name in BACKENDS, f"backend.name={b.name!r}; valid: {list(BACKENDS)}")
     _check(b.nthread is None or b.nthread >= 1, f"backend.nthread={b.nthread} must be >= 1")
+    for key in ("nconmax", "njmax"):
+        value = getattr(b, key)
+        _check(value is None or value >= 1, f"backend.{key}={value} must be >= 1 (or null: sized from the planning model)")
     _check(b.dtype in ("float32", "float64"), f"backend.dtype={b.dtype!r}; valid: ['float32', 'float64']")
     _check_device(b.device)
 

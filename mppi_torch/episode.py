@@ -109,7 +109,8 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
     else:
         from .sim.mujoco_warp import WarpPlant, WarpRolloutBackend  # imported lazily: needs warp
 
-        backend = WarpRolloutBackend(planner, batch_size=batch_size, num_samples=cfg.mppi.num_samples, horizon=cfg.mppi.horizon)
+        backend = WarpRolloutBackend(planner, batch_size=batch_size, num_samples=cfg.mppi.num_samples, horizon=cfg.mppi.horizon,
+                                     nconmax=cfg.backend.nconmax, njmax=cfg.backend.njmax)
         plant = WarpPlant(plant_model, batch_size, cfg.task.start_keyframe, substeps=substeps)
     dist = _disturbance(cfg)
     if not dist.is_null():
@@ -180,6 +181,101 @@ def _steady(iter_ms: np.ndarray, warmup: np.ndarray) -> np.ndarray:
     return steady if steady.size else iter_ms
 
 
+def _new_trace(B: int, T: int, m: int, plant: Plant) -> dict[str, np.ndarray]:
+    """The per-step records of B episodes of up to T control steps, preallocated."""
+    return {
+        "qpos": np.zeros((B, T, plant.state()[0].shape[1])),
+        "qvel": np.zeros((B, T, plant.state()[1].shape[1])),
+        "ctrl": np.zeros((B, T, m)),
+        "actuator_force": np.zeros((B, T, m)),
+        "goal_index": np.zeros((B, T), dtype=np.int64),
+        "iter_ms": np.zeros((B, T)),
+        # the first step of a process (also of a resumed one) captures the CUDA graphs and loads
+        # kernels: it is kept in iter_ms but left out of ms_per_iter, which is the steady rate
+        "timing_warmup": np.zeros((B, T), dtype=bool),
+    }
+
+
+@dataclass
+class _Planner:
+    """What one MPPI iteration over the batch uses: the controller groups, the rollouts and the
+    cost, and the (B, N, H, m) controls / (B, m) action buffers every step reuses."""
+
+    groups: list[_ControllerGroup]
+    backend: RolloutBackend
+    cost: LocomotionCost
+    controls: torch.Tensor
+    action: torch.Tensor
+    like: dict
+
+    def plan(self, qpos: torch.Tensor, qvel: torch.Tensor, refs: dict, active_t: torch.Tensor) -> torch.Tensor:
+        """One iteration: the task's references, N samples per controller, their rollouts' costs,
+        the update. Returns the (B, m) actions to apply."""
+        like = self.like
+        self.cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
+        sigma = torch.as_tensor(refs["sigma"], **like)
+        batches = []
+        for group in self.groups:
+            batches.append(group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale))
+            self.controls[group.rows] = batches[-1].controls
+        costs = self.backend.rollout_costs(qpos.to(**like), qvel.to(**like), self.controls, self.cost)
+        for group, batch in zip(self.groups, batches):
+            self.action[group.rows] = group.controller.update(batch, costs[group.rows], active_t[group.rows])
+        return self.action
+
+
+def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: int, horizon: int, sync: Callable) -> None:
+    """Control step `step` of the active episodes: plan (timed), apply the action, record it, and
+    end the episodes that succeeded, fell or diverged."""
+    plant, tracker, trace, active = loop.plant, loop.tracker, loop.trace, loop.active
+    qpos, qvel = plant.state()
+    refs = tracker.references(qpos.cpu().numpy(), horizon)
+    active_t = torch.from_numpy(active).to(planner.like["device"])
+    sync()
+    start = time.perf_counter()
+    action = planner.plan(qpos, qvel, refs, active_t)
+    sync()
+    elapsed_ms = (time.perf_counter() - start) * 1e3
+    tracker.advance_phase(active)
+    plant.step(action, active_t)
+
+    qpos, qvel = plant.state()
+    qpos_np = qpos.cpu().numpy()
+    rows = np.nonzero(active)[0]
+    trace["qpos"][rows, step] = qpos_np[rows]
+    trace["qvel"][rows, step] = qvel.cpu().numpy()[rows]
+    trace["ctrl"][rows, step] = action.detach().cpu().numpy()[rows]
+    trace["actuator_force"][rows, step] = plant.actuator_force().cpu().numpy()[rows]
+    trace["goal_index"][rows, step] = tracker.goal_index[rows]
+    trace["iter_ms"][rows, step] = elapsed_ms
+    trace["timing_warmup"][rows, step] = step == first_step
+    loop.steps_run[rows] = step + 1
+
+    diverged = plant.diverged().cpu().numpy() | ~np.all(np.isfinite(qpos_np), axis=1)
+    tracker.after_step(qpos_np, step, active)
+    loop.failure[active & diverged] = "diverged"
+    loop.failure[active & ~diverged & tracker.fallen] = "fell"
+    active &= ~(tracker.success | tracker.fallen | diverged)
+
+
+def _episode_results(cfg: RunConfig, episodes: Sequence[EpisodeSpec], loop: _LoopState, plant_model) -> list[EpisodeResult]:
+    """Each episode's metrics (smoothness from a contact replay on the plant model) and trace."""
+    tracker = loop.tracker
+    loop.failure[~tracker.success & (loop.failure == "")] = "timeout"
+    results = []
+    for b, episode in enumerate(episodes):
+        n = int(loop.steps_run[b])
+        ep_trace = {k: v[b, :n] for k, v in loop.trace.items()}
+        success = bool(tracker.success[b])
+        metrics = episode_metrics(
+            success, "none" if success else str(loop.failure[b]), int(tracker.success_step[b]) if success else n,
+            _steady(ep_trace["iter_ms"], ep_trace["timing_warmup"]), ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
+        )
+        metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.control_period))
+        results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))
+    return results
+
+
 def run_episodes(
     cfg: RunConfig,
     episodes: Sequence[int | EpisodeSpec],
@@ -212,30 +308,16 @@ def run_episodes(
         if owns:
             backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
         groups = _controller_groups(cfg, episodes, like)
-        controls = torch.empty(B, N, H, m, **like)
-        action = torch.empty(B, m, **like)
+        planner = _Planner(groups, backend, LocomotionCost(cfg.task.cost, B, H, **like), torch.empty(B, N, H, m, **like),
+                           torch.empty(B, m, **like), like)
         tracker = WaypointTracker(cfg.task, B)
-        cost = LocomotionCost(cfg.task.cost, B, H, **like)
         plant.reset()
 
     T = cfg.max_steps
-    trace = {
-        "qpos": np.zeros((B, T, plant.state()[0].shape[1])),
-        "qvel": np.zeros((B, T, plant.state()[1].shape[1])),
-        "ctrl": np.zeros((B, T, m)),
-        "actuator_force": np.zeros((B, T, m)),
-        "goal_index": np.zeros((B, T), dtype=np.int64),
-        "iter_ms": np.zeros((B, T)),
-        # the first step of a process (also of a resumed one) captures the CUDA graphs and loads
-        # kernels: it is kept in iter_ms but left out of ms_per_iter, which is the steady rate
-        "timing_warmup": np.zeros((B, T), dtype=bool),
-    }
-    steps_run = np.zeros(B, dtype=np.int64)
-    failure = np.array([""] * B, dtype=object)
-    active = np.ones(B, dtype=bool)
+    loop = _LoopState(plant, tracker, groups, _new_trace(B, T, m, plant), np.zeros(B, dtype=np.int64),
+                      np.array([""] * B, dtype=object), np.ones(B, dtype=bool))
     # the timing fence waits for this thread's stream only, so episode threads on other streams overlap
     sync = torch.cuda.current_stream(device).synchronize if device.type == "cuda" else (lambda: None)
-    loop = _LoopState(plant, tracker, groups, trace, steps_run, failure, active)
     fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""
     saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     first_step = 0
@@ -252,45 +334,10 @@ def run_episodes(
         for step in range(first_step, T):
             # the first step captures the graphs (exclusive); later ones only replay them
             with CUDA_SECTIONS.exclusive() if step == first_step or eager_warp else CUDA_SECTIONS.shared():
-                qpos, qvel = plant.state()
-                refs = tracker.references(qpos.cpu().numpy(), H)
-                active_t = torch.from_numpy(active).to(device)
-                sync()
-                start = time.perf_counter()
-                cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
-                sigma = torch.as_tensor(refs["sigma"], **like)
-                batches = []
-                for group in groups:
-                    batches.append(group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale))
-                    controls[group.rows] = batches[-1].controls
-                costs = backend.rollout_costs(qpos.to(**like), qvel.to(**like), controls, cost)
-                for group, batch in zip(groups, batches):
-                    action[group.rows] = group.controller.update(batch, costs[group.rows], active_t[group.rows])
-                sync()
-                elapsed_ms = (time.perf_counter() - start) * 1e3
-                tracker.advance_phase(active)
-                plant.step(action, active_t)
-
-                qpos, qvel = plant.state()
-                qpos_np = qpos.cpu().numpy()
-                rows = np.nonzero(active)[0]
-                trace["qpos"][rows, step] = qpos_np[rows]
-                trace["qvel"][rows, step] = qvel.cpu().numpy()[rows]
-                trace["ctrl"][rows, step] = action.detach().cpu().numpy()[rows]
-                trace["actuator_force"][rows, step] = plant.actuator_force().cpu().numpy()[rows]
-                trace["goal_index"][rows, step] = tracker.goal_index[rows]
-                trace["iter_ms"][rows, step] = elapsed_ms
-                trace["timing_warmup"][rows, step] = step == first_step
-                steps_run[rows] = step + 1
-
-                diverged = plant.diverged().cpu().numpy() | ~np.all(np.isfinite(qpos_np), axis=1)
-                tracker.after_step(qpos_np, step, active)
-                failure[active & diverged] = "diverged"
-                failure[active & ~diverged & tracker.fallen] = "fell"
-                active &= ~(tracker.success | tracker.fallen | diverged)
+                _control_step(loop, planner, step, first_step, H, sync)
                 if progress is not None:
-                    progress(step, active)
-                if not active.any():
+                    progress(step, loop.active)
+                if not loop.active.any():
                     break
                 if checkpoint_every_s > 0 and time.monotonic() - last_save >= checkpoint_every_s:
                     save_checkpoint(checkpoint, fingerprint, loop.capture(step + 1))
@@ -300,19 +347,4 @@ def run_episodes(
             with CUDA_SECTIONS.exclusive():
                 backend.close()
                 plant.close()
-
-    failure[~tracker.success & (failure == "")] = "timeout"
-    plant_model = build_plant_model(cfg)  # CPU copy for the contact replay
-    results = []
-    for b, episode in enumerate(episodes):
-        n = int(steps_run[b])
-        ep_trace = {k: v[b, :n] for k, v in trace.items()}
-        success = bool(tracker.success[b])
-        metrics = episode_metrics(
-            success, "none" if success else str(failure[b]), int(tracker.success_step[b]) if success else n,
-            _steady(ep_trace["iter_ms"], ep_trace["timing_warmup"]), ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
-        )
-        metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.control_period))
-        results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))
-    return results
-
+    return _episode_results(cfg, episodes, loop, plant.model)

@@ -311,9 +311,9 @@ def load_run_config(run_dir: Path) -> "RunConfig":
     task = loaded.get("task")
     if task is not None and "scene" in task and "terrain" not in task:
         # written before terrain was config: task.scene named a paper scene, whose terrain its YAML holds
-        from .scenes import scene_terrain
+        from .config import paper_terrain
 
-        task.terrain = OmegaConf.structured(scene_terrain(task.pop("scene")))
+        task.terrain = OmegaConf.structured(paper_terrain(task.pop("scene")))
     return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(RunConfig), loaded))
 
 

@@ -13,7 +13,6 @@ A task's terrain is config (``task.terrain``, :class:`mppi_torch.config.TerrainC
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import mujoco
@@ -238,6 +237,24 @@ def terrain_kind(
     return register
 
 
+def registered_kind(kind: str) -> TerrainKind:
+    """The registered kind ``kind``; ``"their_pkg.terrains.ramp"`` first imports ``their_pkg.terrains``
+    (whose ``@terrain_kind("ramp")`` registers it), so a task YAML can name a kind from another
+    package. ValueError naming the kinds there are."""
+    import importlib
+
+    module, dot, name = str(kind).rpartition(".")
+    if dot and name not in TERRAIN_KINDS:
+        try:
+            importlib.import_module(module)
+        except ImportError as err:
+            raise ValueError(f"kind={kind!r}: its module {module!r} cannot be imported ({err})") from None
+    registered = TERRAIN_KINDS.get(name if dot else kind)
+    if registered is None:
+        raise ValueError(f"kind={kind!r}; valid: {sorted(TERRAIN_KINDS)} (or module.kind for a kind another package registers)")
+    return registered
+
+
 def _is_set(terrain: Any, field_name: str) -> bool:
     value = getattr(terrain, field_name, None)
     return bool(value) if field_name == "params" else value is not None
@@ -247,9 +264,7 @@ def check_terrain(terrain: Any) -> None:
     """Raise ValueError, starting with the bad field's name, unless ``terrain`` is a registered kind
     with all of that kind's typed parameters set, none of another kind's, and values in range."""
     kind = getattr(terrain, "kind", None)
-    if kind not in TERRAIN_KINDS:
-        raise ValueError(f"kind={kind!r}; valid: {sorted(TERRAIN_KINDS)}")
-    spec = TERRAIN_KINDS[kind]
+    spec = registered_kind(kind)
     for name in TERRAIN_FIELDS:
         if name not in spec.fields and _is_set(terrain, name):
             owners = [k for k, s in TERRAIN_KINDS.items() if name in s.fields]
@@ -290,24 +305,6 @@ def _box_from_config(spec: mujoco.MjSpec, terrain: Any, friction: float) -> None
     add_big_box(spec, center=list(terrain.center), size=list(terrain.size), friction=friction)
 
 
-# The scene names before terrain was config: the paper task whose conf/task YAML holds that terrain,
-# so that build_scene("stairs") / build_model("stairs", ...) still build the paper's terrains.
-SCENES: dict[str, str] = {"flat": "walk_straight", "stairs": "stairs", "big_box": "big_box"}
-TASK_CONF_DIR = Path(__file__).resolve().parent.parent / "conf" / "task"
-
-
-def scene_terrain(scene: str) -> Any:
-    """The TerrainConfig of a scene name of ``SCENES``, read from its paper task's YAML."""
-    from omegaconf import OmegaConf
-
-    from .config import TerrainConfig
-
-    if scene not in SCENES:
-        raise ValueError(f"unknown scene {scene!r}; choose one of {sorted(SCENES)} (or pass a TerrainConfig)")
-    node = OmegaConf.load(TASK_CONF_DIR / f"{SCENES[scene]}.yaml").terrain
-    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TerrainConfig), node))
-
-
 def _add_viewing(spec: mujoco.MjSpec) -> None:
     """Light plus a side-on camera "tracking" that follows the trunk's subtree COM."""
     spec.worldbody.add_light(
@@ -331,22 +328,20 @@ def build_scene(terrain: Any, *, terrain_friction: float = 1.0, **robot_kwargs: 
     """Flat ground + the terrain + Go1 (+ light and "tracking" camera), named ``go1_<terrain name>``.
 
     Args:
-        terrain: a :class:`mppi_torch.config.TerrainConfig` (``task.terrain``), or the name of a
-            paper scene of ``SCENES`` ("flat", "stairs", "big_box"), whose terrain its task YAML holds.
+        terrain: a :class:`mppi_torch.config.TerrainConfig` (``task.terrain``; a paper task's by
+            name: ``config.paper_terrain("stairs")``).
         terrain_friction: sliding friction of all terrain geoms.
         **robot_kwargs: forwarded to :func:`mppi_torch.robots.go1.build_go1`.
 
     Raises:
-        ValueError: unknown scene name or terrain kind, or a terrain parameter out of range.
+        ValueError: unknown terrain kind, or a terrain parameter out of range.
     """
-    if isinstance(terrain, str):
-        terrain = scene_terrain(terrain)
     check_terrain(terrain)
     spec = mujoco.MjSpec()
     spec.modelname = f"go1_{terrain.name or terrain.kind}"
     spec.compiler.degree = False  # everything in this package is in radians
     add_flat_ground(spec, friction=terrain_friction)
-    TERRAIN_KINDS[terrain.kind].build(spec, terrain, terrain_friction)
+    registered_kind(terrain.kind).build(spec, terrain, terrain_friction)
     build_go1(spec, **robot_kwargs)
     _add_viewing(spec)
     return spec

@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from mppi_torch.compose import compose_config
+from mppi_torch.samplers import sampler_class
 from mppi_torch.config import ConfigError
 from mppi_torch.experiments import check_sweep_configs, experiment_jobs, experiment_names, sweep_run_configs
 
@@ -62,7 +63,7 @@ def test_correlation_jobs_pack_the_correlated_samplers_on_the_paper_grid():
     runs = [compose_config(overrides) for overrides, _ in experiment_jobs("correlation_batched")]
     paper = compose_config(experiment_jobs("paper_batched")[0][0])
     assert [run.task.name for run in runs] == ["walk_straight", "stairs", "big_box"]
-    assert [(s.name, s.num_knots, s.noise_correlation) for s in runs[0].batch_samplers] == [
+    assert [(sampler_class(s._target_).name, s.num_knots, s.noise_correlation) for s in runs[0].batch_samplers] == [
         ("normal", None, 3.25), ("normal", None, 6.5), ("normal", None, 13.0), ("cubic", 4, 13.0)]
     # only the noise differs from the paper grid it is compared with
     assert (runs[0].mppi, runs[0].seed, runs[0].num_episodes, runs[0].max_steps) == (

@@ -20,4 +20,5 @@ def test_readme_python_examples_run(tmp_path, monkeypatch):
         exec(compile(block.replace("max_steps=4000", "max_steps=3"), str(README), "exec"), namespace)
         if "run_episodes" in block:
             assert namespace["result"].metrics.steps_run == 3
+        if "results" in namespace:
             assert [r.seed for r in namespace["results"]] == [0, 1, 2]

@@ -19,6 +19,7 @@ from mppi_torch.robots import (
     NV,
     build_go1,
 )
+from mppi_torch.config import paper_terrain
 from mppi_torch.scenes import build_scene
 from mppi_torch.tasks.tracker import tilt_cosine
 
@@ -149,7 +150,7 @@ def _touchdown_height(pose: np.ndarray, m: mujoco.MjModel) -> float:
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 @pytest.mark.parametrize("override", [False, True])
 def test_stands_on_flat_ground(cone: str, override: bool) -> None:
-    m = build_scene("flat", cone=cone, contact_override=override).compile()
+    m = build_scene(paper_terrain("flat"), cone=cone, contact_override=override).compile()
     d = mujoco.MjData(m)
     pose = _stance_pose()
     z0 = _touchdown_height(pose, m)
@@ -170,7 +171,7 @@ def test_stands_on_flat_ground(cone: str, override: bool) -> None:
 
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 def test_sit_to_stand(cone: str) -> None:
-    m = build_scene("flat", cone=cone).compile()
+    m = build_scene(paper_terrain("flat"), cone=cone).compile()
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("sit").id)
     start, goal = d.qpos[7:].copy(), _stance_pose()
@@ -185,15 +186,15 @@ def test_sit_to_stand(cone: str) -> None:
 def test_feet_only_collision_model_keeps_dynamics_but_drops_body_contacts():
     from mppi_torch.scenes import build_scene
 
-    full = build_scene("stairs", robot_collision="all").compile()
-    feet = build_scene("stairs", robot_collision="feet").compile()
+    full = build_scene(paper_terrain("stairs"), robot_collision="all").compile()
+    feet = build_scene(paper_terrain("stairs"), robot_collision="feet").compile()
     colliding = [feet.geom(i).name for i in range(feet.ngeom) if feet.geom_contype[i] == 2]
     assert sorted(colliding) == ["FL_foot", "FR_foot", "RL_foot", "RR_foot"]
     np.testing.assert_allclose(full.body_mass, feet.body_mass)
     np.testing.assert_allclose(full.body_inertia, feet.body_inertia)
     assert full.nq == feet.nq and full.nu == feet.nu
     with pytest.raises(ValueError, match="robot_collision"):
-        build_scene("flat", robot_collision="hands")
+        build_scene(paper_terrain("flat"), robot_collision="hands")
 
 
 def test_planner_solver_iteration_caps_reach_the_model():

@@ -9,8 +9,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from mppi_torch.app import compose_config
-from mppi_torch.config import ConfigError, ModelConfig
+from mppi_torch.compose import compose_config
+from mppi_torch.config import ConfigError, ModelConfig, paper_terrain
 from mppi_torch.robots.go1 import build_go1
 from mppi_torch.scenes import TERRAIN_KINDS, _add_viewing, add_big_box, add_flat_ground, add_stairs
 from mppi_torch.sim.models import build_model
@@ -92,7 +92,7 @@ def test_paper_task_models_are_bit_identical_to_the_old_scenes(task: str, which:
                   robot_collision=model_cfg.robot_collision)
     assert build_scene(cfg.task.terrain, **kwargs).to_xml() == old_xml
     scene = {"walk_straight": "flat", "stairs": "stairs", "big_box": "big_box"}[task]
-    assert build_scene(scene, **kwargs).to_xml() == old_xml
+    assert build_scene(paper_terrain(scene), **kwargs).to_xml() == old_xml
 
 
 def test_paper_geoms_keep_the_old_numbers() -> None:

@@ -5,9 +5,12 @@ Shapes: B controllers (episodes), N samples, H horizon, m = nu action dimensions
 
 from __future__ import annotations
 
-from typing import Callable, Protocol
+from typing import TYPE_CHECKING, Callable, Protocol
 
 import torch
+
+if TYPE_CHECKING:
+    import mujoco
 
 # stage_cost(qpos (B,N,T,nq), qvel (B,N,T,nv), ctrl (B,N,T,m), steps: slice) -> (B,N,T)
 StageCost = Callable[[torch.Tensor, torch.Tensor, torch.Tensor, slice], torch.Tensor]
@@ -33,6 +36,8 @@ class RolloutBackend(Protocol):
 
 class Plant(Protocol):
     """The simulated robot the controller acts on (B independent copies)."""
+
+    model: "mujoco.MjModel"  # the plant's host model (what its traces are replayed on)
 
     def reset(self) -> None: ...
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import mujoco
 
-from ..config import ModelConfig, TerrainConfig
+from ..config import ModelConfig, TerrainConfig, paper_terrain
 from ..scenes import build_scene
 
 
 def build_model(terrain: TerrainConfig | str, model: ModelConfig) -> mujoco.MjModel:
-    """The Go1 on `terrain` (``task.terrain``, or a paper scene name of ``scenes.SCENES``: "flat",
+    """The Go1 on `terrain` (``task.terrain``, or a paper scene name of ``config.PAPER_SCENES``: "flat",
     "stairs", "big_box") with the physics options of `model` (cone, gains, override, ...).
 
     The contact override is baked into the geoms rather than set as MuJoCo's enable flag:
@@ -17,7 +17,7 @@ def build_model(terrain: TerrainConfig | str, model: ModelConfig) -> mujoco.MjMo
     plan with one model.
     """
     spec = build_scene(
-        terrain,
+        paper_terrain(terrain) if isinstance(terrain, str) else terrain,
         kp=model.kp,
         kv=model.kv,
         cone=model.cone,
