@@ -7,6 +7,7 @@ defaults:
   - task: walk_straight
   - sampler: cubic
   - backend: cpu
+  - planner: task             # planning-model preset (conf/planner/): task = the task's own physics
   - _self_
   - method: null               # e.g. method=cubic_k8: the paper's named methods
   - experiment: null           # e.g. experiment=paper: a whole study

@@ -21,6 +21,7 @@ from omegaconf import MISSING
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"  # the config groups mppi-run composes
 
 CONES = ("pyramidal", "elliptic")
+CONDIMS = (1, 3, 4, 6)  # MuJoCo's contact dimensionalities: frictionless, sliding, + torsional, + rolling
 SOLVERS = ("newton", "cg")  # the two constraint solvers MuJoCo Warp implements
 BACKENDS = ("cpu", "warp")
 # Config keys that change nothing a run computes (progress, bookkeeping, thread counts): kept out of
@@ -83,6 +84,14 @@ class ModelConfig:
     # None: MuJoCo's default (Newton). "cg" does no Cholesky factorisation per iteration, but on
     # the stairs it needs ~10x the iterations (docs/results/solver_iterations), so it is no cheaper
     solver: Optional[str] = None
+    tolerance: Optional[float] = None  # solver tolerance (None: MuJoCo's default, 1e-8)
+    # contact dimensionality of the feet (1, 3, 4, 6; None: 3, sliding friction). The feet have
+    # priority over the terrain, so this is every foot contact's condim
+    foot_condim: Optional[int] = None
+    # condim of the terrain geoms (None: 3). The non-foot robot geoms have condim 1 and no priority,
+    # so a contact of the body with the terrain takes the larger of the two: 1 here makes every
+    # non-foot contact frictionless, as MJPC's quadruped plans
+    terrain_condim: Optional[int] = None
 
 
 @dataclass
@@ -157,12 +166,15 @@ class TaskConfig:
     fall_tilt_deg: float = 60.0
     planner_model: ModelConfig = field(default_factory=lambda: ModelConfig(contact_override=True))
     plant_model: ModelConfig = field(default_factory=lambda: ModelConfig(cone="elliptic"))
+    # seconds per control step: one MPPI iteration, one action sent, one row of a trace. The
+    # planning model's timestep is a whole multiple of it (a coarser planner plans over fewer,
+    # longer steps), the plant's a whole fraction (a finer plant steps several times per action)
+    control_period: float = 0.01
 
     @property
-    def control_period(self) -> float:
-        """Seconds per control step -- one MPPI iteration, one row of a trace: the planner's
-        timestep. A finer plant takes several physics steps in each (validate_run_config)."""
-        return self.planner_model.timestep
+    def plan_steps_per_control(self) -> int:
+        """How many control periods one planning step spans (planner timestep / control period)."""
+        return round(self.planner_model.timestep / self.control_period)
 
 
 @dataclass
@@ -287,6 +299,9 @@ class RunConfig:
     backend: BackendConfig = field(default_factory=BackendConfig)
     mppi: MPPISettings = field(default_factory=MPPISettings)
     disturbance: DisturbanceSettings = field(default_factory=DisturbanceSettings)
+    # the planning-model preset (conf/planner/NAME.yaml) the run's planner_model comes from;
+    # "task": the task's own, the reference's physics
+    planner_preset: str = "task"
     seed: int = 0
     max_steps: int = 4000
     num_episodes: int = 1
@@ -428,6 +443,11 @@ def validate_run_config(cfg: Any) -> None:
             value = getattr(model, key)
             _check(value is None or value >= 1, f"task.{which}.{key}={value} must be >= 1 (or null for MuJoCo's default)")
         _check(model.timestep > 0, f"task.{which}.timestep={model.timestep} must be > 0")
+        _check(model.tolerance is None or model.tolerance >= 0,
+               f"task.{which}.tolerance={model.tolerance} must be >= 0 (or null for MuJoCo's default)")
+        for key in ("foot_condim", "terrain_condim"):
+            value = getattr(model, key)
+            _check(value is None or value in CONDIMS, f"task.{which}.{key}={value}; valid: {list(CONDIMS)} (or null: 3)")
         _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
     for i, sc in enumerate(cfg.batch_samplers):
         _check_sampler(f"batch_samplers[{i}]", sc, m.horizon)
@@ -442,12 +462,22 @@ def validate_run_config(cfg: Any) -> None:
     _check(d.payload_mass >= 0, f"disturbance.payload_mass={d.payload_mass} must be >= 0 (kg)")
     _check(d.action_delay_steps >= 0, f"disturbance.action_delay_steps={d.action_delay_steps} must be >= 0")
     _check(d.contact_solref is None or len(d.contact_solref) == 2, "disturbance.contact_solref must be [timeconst, dampratio]")
-    ratio = t.planner_model.timestep / t.plant_model.timestep
+    _check(t.control_period > 0, f"task.control_period={t.control_period} must be > 0 (seconds)")
+    ratio = t.control_period / t.plant_model.timestep
     _check(
         abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
         f"task.plant_model.timestep={t.plant_model.timestep} must divide the control period "
-        f"(task.planner_model.timestep={t.planner_model.timestep}) a whole number of times",
+        f"(task.control_period={t.control_period}) a whole number of times",
     )
+    ratio = t.planner_model.timestep / t.control_period
+    _check(
+        abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1,
+        f"task.planner_model.timestep={t.planner_model.timestep} must be a whole multiple of the control period "
+        f"(task.control_period={t.control_period}): the planner's steps are read at the control steps",
+    )
+    _check(t.plan_steps_per_control == 1 or m.assumed_delay_steps == 0,
+           f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs the planner to step at the control period "
+           f"(task.planner_model.timestep={t.planner_model.timestep}, task.control_period={t.control_period})")
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
 

@@ -82,7 +82,7 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     groups = []
     for rows in by_sampler.values():
         sampler = build_sampler(cfg, episodes[rows[0]].sampler)
-        controller = MPPIController(sampler, mppi)
+        controller = MPPIController(sampler, mppi, shift_steps=1.0 / cfg.task.plan_steps_per_control)
         initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), sampler.action_dim), **like)
         controller.reset(initial, len(rows))
         generators = [torch.Generator(device=like["device"]).manual_seed(int(episodes[b].seed)) for b in rows]
@@ -207,6 +207,7 @@ class _Planner:
     controls: torch.Tensor
     action: torch.Tensor
     like: dict
+    stride: int  # control steps per planning step: the gait references are read that far apart
 
     def plan(self, qpos: torch.Tensor, qvel: torch.Tensor, refs: dict, active_t: torch.Tensor) -> torch.Tensor:
         """One iteration: the task's references, N samples per controller, their rollouts' costs,
@@ -229,7 +230,7 @@ def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: in
     end the episodes that succeeded, fell or diverged."""
     plant, tracker, trace, active = loop.plant, loop.tracker, loop.trace, loop.active
     qpos, qvel = plant.state()
-    refs = tracker.references(qpos.cpu().numpy(), horizon)
+    refs = tracker.references(qpos.cpu().numpy(), horizon, planner.stride)
     active_t = torch.from_numpy(active).to(planner.like["device"])
     sync()
     start = time.perf_counter()
@@ -309,7 +310,7 @@ def run_episodes(
             backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
         groups = _controller_groups(cfg, episodes, like)
         planner = _Planner(groups, backend, LocomotionCost(cfg.task.cost, B, H, **like), torch.empty(B, N, H, m, **like),
-                           torch.empty(B, m, **like), like)
+                           torch.empty(B, m, **like), like, cfg.task.plan_steps_per_control)
         tracker = WaypointTracker(cfg.task, B)
         plant.reset()
 

@@ -250,11 +250,12 @@ class GaitReference:
         """P, rows per cycle."""
         return self.table.shape[0]
 
-    def window(self, phase: int, H: int) -> np.ndarray:
-        """Rows ``(phase + arange(H)) % P`` -> (H, 24)."""
+    def window(self, phase: int, H: int, stride: int = 1) -> np.ndarray:
+        """Rows ``(phase + stride * arange(H)) % P`` -> (H, 24): the references of H planning steps
+        that each span ``stride`` control steps."""
         if H < 0:
             raise ValueError(f"H={H!r} must be >= 0")
-        idx = (int(phase) + np.arange(H)) % self.period_steps
+        idx = (int(phase) + int(stride) * np.arange(H)) % self.period_steps
         return self.table[idx]
 
     def q(self, phase: int) -> np.ndarray:

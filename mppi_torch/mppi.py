@@ -48,9 +48,21 @@ def weighted_mean(weights: torch.Tensor, values: torch.Tensor) -> torch.Tensor:
     return (w * values).sum(dim=1)
 
 
-def shift_trajectory(trajectory: torch.Tensor) -> torch.Tensor:
-    """Warm start: drop the executed step, repeat the last. (B, H, m) -> (B, H, m)."""
-    return torch.cat([trajectory[:, 1:], trajectory[:, -1:]], dim=1)
+def shift_trajectory(trajectory: torch.Tensor, steps: float = 1.0) -> torch.Tensor:
+    """Warm start: the trajectory `steps` planning steps later, its last step held. (B, H, m) -> (B, H, m).
+
+    One step (the planner steps at the control period) drops the executed step and repeats the
+    last. A fraction (a planner coarser than the control period: steps = control period / planning
+    timestep) reads the trajectory between its steps by linear interpolation.
+    """
+    if steps == 1.0:
+        return torch.cat([trajectory[:, 1:], trajectory[:, -1:]], dim=1)
+    H = trajectory.shape[1]
+    times = torch.clamp(torch.arange(H, dtype=torch.float64, device=trajectory.device) + steps, max=H - 1)
+    before = torch.floor(times).long()
+    after = torch.clamp(before + 1, max=H - 1)
+    weight = (times - before).to(trajectory.dtype)[:, None]
+    return trajectory[:, before] * (1 - weight) + trajectory[:, after] * weight
 
 
 class MPPIController:
@@ -94,10 +106,19 @@ class MPPIController:
     only by the weighted noise, and the step a delay-aware planner sends is the nominal's own.
     """
 
-    def __init__(self, sampler: Sampler, config: MPPIConfig) -> None:
+    def __init__(self, sampler: Sampler, config: MPPIConfig, shift_steps: float = 1.0) -> None:
+        """shift_steps: how far the warm start moves the nominal after each control step, in
+        planning steps: 1 when the planner steps at the control period, control period / planning
+        timestep for a coarser planner (`shift_trajectory`; no delay may be assumed then)."""
         config.validate()
+        if not 0 < shift_steps <= 1:
+            raise ValueError(f"shift_steps={shift_steps} must be in (0, 1]: a control period is at most one planning step")
+        if shift_steps != 1 and config.assumed_delay_steps:
+            raise ValueError(f"assumed_delay_steps={config.assumed_delay_steps} needs a planner stepping at the control "
+                             f"period (shift_steps=1, got {shift_steps})")
         self.sampler = sampler
         self.config = config
+        self.shift_steps = float(shift_steps)
         if config.assumed_delay_steps >= sampler.horizon:
             raise ValueError(
                 f"assumed_delay_steps={config.assumed_delay_steps} must be below the horizon H={sampler.horizon}: "
@@ -181,11 +202,11 @@ class MPPIController:
             updated = self.nominal + weighted_mean(weights, batch.knots - self.nominal.unsqueeze(1))
             updated = torch.where(keep[:, None, None], self.nominal, updated)
             trajectory = self.sampler.clip(self.sampler.interpolate(updated))
-            self.nominal = self.sampler.fit_knots(shift_trajectory(trajectory))
+            self.nominal = self.sampler.fit_knots(shift_trajectory(trajectory, self.shift_steps))
         else:
             trajectory = self.nominal + weighted_mean(weights, batch.controls - self.nominal.unsqueeze(1))
             trajectory = self.sampler.clip(torch.where(keep[:, None, None], self.nominal, trajectory))
-            self.nominal = shift_trajectory(trajectory)
+            self.nominal = shift_trajectory(trajectory, self.shift_steps)
         return trajectory[:, self.config.assumed_delay_steps]
 
     def state_dict(self) -> dict[str, torch.Tensor]:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Sequence
 
 from .config import BOOKKEEPING_KEYS, DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig, contact_solref_label
-from .labels import sampler_label
+from .labels import qualifier, sampler_label, with_qualifiers
 from .versions import VERSION_COLUMNS, installed_versions
 
 if TYPE_CHECKING:
@@ -80,6 +80,8 @@ COLUMNS: tuple[Column, ...] = (
     _setting("payload_mass", "float", "disturbance.payload_mass", _D.payload_mass),
     _setting("action_delay_steps", "int", "disturbance.action_delay_steps", _D.action_delay_steps),
     _setting("contact_solref", "str", "disturbance.contact_solref"),
+    # the planning-model preset (conf/planner/); its options are the preset's, not the variant's
+    Column("planner", "str", "task", config_keys=("planner", "planner_preset"), identity=True),
     Column("batch_size", "int", config_keys=("num_episodes",), always=True),
     *(Column(name, "str") for name in VERSION_COLUMNS),
     # the episode's outcome (mppi_torch.metrics.EpisodeMetrics), and a crashed run's error
@@ -137,9 +139,12 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
     from .samplers import sampler_class
 
     per_step = sampler_class(sampler._target_).one_knot_per_step
+    method = sampler_label(sampler)
+    if cfg.planner_preset != "task":  # a cheaper planning model is part of the method
+        method = with_qualifiers(method, [qualifier("planner", cfg.planner_preset)])
     return {
         "task": cfg.task.name,
-        "method": f"{sampler_label(sampler)} [{variant}]" if variant else sampler_label(sampler),
+        "method": f"{method} [{variant}]" if variant else method,
         **({"variant": variant} if variant else {}),
         "sampler": sampler_class(sampler._target_).name,
         "num_knots": cfg.mppi.horizon if per_step else sampler.num_knots,
@@ -169,6 +174,7 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
         "payload_mass": cfg.disturbance.payload_mass,
         "action_delay_steps": cfg.disturbance.action_delay_steps,
         "contact_solref": contact_solref_label(cfg.disturbance.contact_solref),
+        "planner": cfg.planner_preset,
         "batch_size": batch_size,
         **installed_versions(),
     }

@@ -84,14 +84,20 @@ def test_nonfinite_state_counts_as_fallen_not_crash():
 
 
 def test_gait_references_are_sampled_at_the_control_period():
-    """One table row per control step: a 20 ms planner steps through the gait twice as fast per row."""
+    """One table row per control step: a 20 ms control period steps through the gait twice as fast per row."""
     from dataclasses import replace
 
-    from mppi_torch.config import ModelConfig
-
     fine = WaypointTracker(make_task(), 1)
-    coarse_task = replace(make_task(), planner_model=ModelConfig(contact_override=True, timestep=0.02))
-    coarse = WaypointTracker(coarse_task, 1)
+    coarse = WaypointTracker(replace(make_task(), control_period=0.02), 1)
     walk = fine.gait_names.index("walk_fast")
     assert fine.gaits[walk].period_steps == 50 and coarse.gaits[walk].period_steps == 25
     np.testing.assert_allclose(coarse.gaits[walk].table[:, :12], fine.gaits[walk].table[::2, :12], atol=1e-12)
+
+
+def test_a_coarser_planner_reads_every_stride_th_gait_row():
+    """A 20 ms planner at a 10 ms control period: its H steps read the gait 2 control steps apart."""
+    tracker = WaypointTracker(make_task(), 1)
+    gait = tracker.gaits[int(tracker.current_gait[0])]
+    refs = tracker.references(qpos_at(0.0), 10, stride=2)["joint_ref"][0]
+    phase = int(tracker.phase[0, tracker.current_gait[0]])
+    np.testing.assert_array_equal(refs, gait.window(phase, 20)[::2])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 
 from ..config import ModelConfig, TerrainConfig, paper_terrain
-from ..scenes import build_scene
+from ..scenes import TERRAIN_CONAFFINITY, TERRAIN_CONTYPE, build_scene
 
 
 def build_model(terrain: TerrainConfig | str, model: ModelConfig) -> mujoco.MjModel:
@@ -28,12 +28,22 @@ def build_model(terrain: TerrainConfig | str, model: ModelConfig) -> mujoco.MjMo
         override_solref=tuple(model.override_solref),
         terrain_friction=model.terrain_friction,
         robot_collision=model.robot_collision,
+        **({} if model.foot_condim is None else {"foot_condim": model.foot_condim}),
     )
     compiled = spec.compile()
     if model.solver_iterations is not None:
         compiled.opt.iterations = model.solver_iterations
     if model.ls_iterations is not None:
         compiled.opt.ls_iterations = model.ls_iterations
+    if model.tolerance is not None:
+        compiled.opt.tolerance = model.tolerance
+    if model.terrain_condim is not None:
+        compiled.geom_condim[_terrain_geoms(compiled)] = model.terrain_condim
     if model.solver is not None:
         compiled.opt.solver = getattr(mujoco.mjtSolver, f"mjSOL_{model.solver.upper()}")  # names: config.SOLVERS
     return compiled
+
+
+def _terrain_geoms(model: mujoco.MjModel):
+    """(ngeom,) bool: the terrain's geoms (static, with the terrain's contact masks)."""
+    return (model.geom_bodyid == 0) & (model.geom_contype == TERRAIN_CONTYPE) & (model.geom_conaffinity == TERRAIN_CONAFFINITY)

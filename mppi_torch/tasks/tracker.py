@@ -80,10 +80,11 @@ class WaypointTracker:
     def current_gait(self) -> np.ndarray:
         return self.gait_of_waypoint[self.goal_index]
 
-    def references(self, qpos: np.ndarray, horizon: int) -> dict[str, np.ndarray]:
+    def references(self, qpos: np.ndarray, horizon: int, stride: int = 1) -> dict[str, np.ndarray]:
         """Cost references and noise scale for the coming MPPI iteration.
 
-        qpos: (B, 19) current plant state. Returns joint_ref (B, H, 24), goal_pos (B, 3),
+        qpos: (B, 19) current plant state; stride: control steps per planning step (the gait is
+        read every stride-th control step). Returns joint_ref (B, H, 24), goal_pos (B, 3),
         quat_ref (B, 4), base_vel_ref (B, 6), sigma (B, 12).
         """
         B = self.batch_size
@@ -96,7 +97,7 @@ class WaypointTracker:
         base_vel_ref = np.zeros((B, 6))
         base_vel_ref[:, :2] = self.cmd_vel[self.goal_index]
         gait = self.current_gait
-        joint_ref = np.stack([self.gaits[g].window(int(self.phase[b, g]), horizon) for b, g in enumerate(gait)])
+        joint_ref = np.stack([self.gaits[g].window(int(self.phase[b, g]), horizon, stride) for b, g in enumerate(gait)])
         return {
             "joint_ref": joint_ref,
             "goal_pos": goal,
