@@ -2,6 +2,11 @@
 
     python bench/bench_backends.py --backends cpu,warp --samples 30,256,1024,4096,16384 --horizon 40 \
         [--task stairs] [--variants default,feet] [--repeats 10] [--eager-max 1024]
+    python bench/bench_backends.py --backends warp --tasks walk_straight,stairs,big_box --planners task,fast,fast_dt20
+
+--planners times planning-model presets (conf/planner/) instead of variants: each point's
+planning model and horizon are the preset's (dt20 plans H = 20 steps of 20 ms), unless --horizon
+is given.
 
 Per (backend, planning-model variant, N), with B = 1 controller and H steps:
 - raw_steps_per_s: the ceiling. CPU: `mujoco.rollout` on preallocated arrays. Warp: the same
@@ -102,7 +107,8 @@ def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: i
     controller.reset(torch.tensor(model.key("home").ctrl, **like), 1)
     gen = torch.Generator(device=device).manual_seed(0)
 
-    point = {"backend": backend_name, "variant": variant, "N": N, "H": H}
+    point = {"backend": backend_name, "task": cfg.task.name, "planner": cfg.planner_preset, "variant": variant, "N": N, "H": H,
+             "planner_timestep": model.opt.timestep}
     if backend_name == "cpu":
         backend = CpuRolloutBackend(model)
         point["raw_steps_per_s"] = raw_cpu_steps_per_s(model, start, controls_np, repeats)
@@ -150,27 +156,33 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--backends", default="cpu,warp")
     parser.add_argument("--samples", default="30,256,1024,4096,16384")
-    parser.add_argument("--horizon", type=int, default=40)
+    parser.add_argument("--horizon", type=int, default=None, help="H (default: the planner preset's, 40 for the task's)")
     parser.add_argument("--task", default="stairs")
+    parser.add_argument("--tasks", default=None, help="several tasks, comma-separated (overrides --task)")
     parser.add_argument("--variants", default="default")
+    parser.add_argument("--planners", default="task", help="planner presets (conf/planner/), comma-separated")
     parser.add_argument("--repeats", type=int, default=10)
     parser.add_argument("--eager-max", type=int, default=1024)
     parser.add_argument("--cpu-max", type=int, default=16384, help="largest N for the CPU backend")
     parser.add_argument("--kernel-names-at", type=int, default=1024, help="N at which to list each step's kernels by name")
     args = parser.parse_args()
 
-    cfg = compose_config([f"task={args.task}"])
+    tasks = (args.tasks or args.task).split(",")
     points = []
-    for backend_name in args.backends.split(","):
-        for variant in args.variants.split(","):
-            for N in (int(n) for n in args.samples.split(",")):
-                if backend_name == "cpu" and N > args.cpu_max:
-                    continue
-                points.append(bench_point(cfg, backend_name, variant, N, args.horizon, args.repeats, args.eager_max,
-                                          with_kernel_names=N == args.kernel_names_at))
-                print(json.dumps(points[-1]), flush=True)
+    for task in tasks:
+        for planner in args.planners.split(","):
+            cfg = compose_config([f"task={task}", f"planner={planner}"])
+            horizon = args.horizon or cfg.mppi.horizon
+            for backend_name in args.backends.split(","):
+                for variant in args.variants.split(","):
+                    for N in (int(n) for n in args.samples.split(",")):
+                        if backend_name == "cpu" and N > args.cpu_max:
+                            continue
+                        points.append(bench_point(cfg, backend_name, variant, N, horizon, args.repeats, args.eager_max,
+                                                  with_kernel_names=N == args.kernel_names_at))
+                        print(json.dumps(points[-1]), flush=True)
     print(json.dumps({
-        "bench": "backends", "task": args.task, "cpus": os.cpu_count(),
+        "bench": "backends", "task": ",".join(tasks), "cpus": os.cpu_count(),
         **installed_versions(),  # which mujoco-warp ran matters: /tmp/site_alt can put another ahead of /tmp/site
         "gpu": torch.cuda.get_device_name() if torch.cuda.is_available() else None, "points": points,
     }, indent=1))
