@@ -25,6 +25,8 @@ bench() {  # bench NAME SCRIPT ARGS...: one bench script, its JSON to NAME.json
 bench bench_warp bench_backends.py --backends warp --samples 16,30,64,256,1024,4096,16384 --horizon 40 --repeats 5
 bench bench_warp_variants bench_backends.py --backends warp --samples 1024 --horizon 40 --repeats 5 --eager-max 0 \
   --variants per_step_cost,feet,pyramidal,iter8,ls4,iter4,skip_qacc_smooth
+bench bench_planners bench_backends.py --backends warp --tasks stairs,walk_straight,big_box --samples 30,256,1024,4096,16384 \
+  --planners task,pyramidal,impratio10,iter3,body_frictionless,dt20,fast,fast_dt20 --repeats 5 --eager-max 0
 bench bench_cpu bench_backends.py --backends cpu --samples 30,256,1024,4096,16384 --horizon 40 --repeats 3
 bench bench_samplers bench_samplers.py --device cuda
 bench bench_streams bench_streams.py
