@@ -97,4 +97,4 @@ def test_bootstrap_mean_ci_edge_cases() -> None:
     assert all(math.isnan(v) for v in bootstrap_mean_ci(np.array([3.0, np.nan]), rng))
     assert bootstrap_mean_ci(np.array([4000.0] * 5), rng) == (4000.0, 4000.0)  # every failure at the cap
     low, high = bootstrap_mean_ci(np.array([1.0, 2.0, np.nan, 3.0]), rng)  # NaNs dropped
-    assert 1.0 <= low < 2.0 < high <= 3.0
+    assert low >= 1.0 and low < 2.0 < high <= 3.0

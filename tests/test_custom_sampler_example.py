@@ -3,6 +3,7 @@ runs in a sweep beside a built-in sampler, from Hydra's config search path, into
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,9 +17,10 @@ EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "custom_sampler"
 def installed_example(tmp_path_factory) -> dict:
     """The environment of a process that has the example installed (into a folder of its own:
     --target keeps the test environment as it was; --no-build-isolation builds it offline)."""
-    site = tmp_path_factory.mktemp("site")
+    site, source = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("source") / "custom_sampler"
+    shutil.copytree(EXAMPLE, source)  # the build writes beside the sources: not into the repository
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                    "--target", str(site), str(EXAMPLE)], check=True, capture_output=True, text=True)
+                    "--target", str(site), str(source)], check=True, capture_output=True, text=True)
     assert (site / "mppi_bspline" / "conf" / "sampler" / "bspline.yaml").is_file()  # the config ships
     return {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
 

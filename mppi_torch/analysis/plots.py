@@ -148,6 +148,22 @@ def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> 
     return fig
 
 
+def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    fig, ax = _new_figure(7.0, 5.0)
+    for r in rows.itertuples(index=False):
+        if math.isnan(r.ms_mean) or math.isnan(r.success_pct):
+            continue
+        yerr = _ci_err(np.array([r.success_pct]), np.array([r.success_ci_low]), np.array([r.success_ci_high]))
+        ax.errorbar(r.ms_mean, r.success_pct, yerr=yerr, fmt="o", color=colours[r.method], capsize=4, markersize=7)
+        ax.annotate(shown_method(r.method), (r.ms_mean, r.success_pct), textcoords="offset points", xytext=(5, 4), fontsize=8)
+    ax.set_xlabel("Time per MPPI iteration (ms), mean over episodes")
+    ax.set_ylabel("Success rate (%), 95% Wilson CI")
+    ax.set_ylim(-5.0, 105.0)
+    ax.set_title(f"{task}: success against computation", fontsize=12)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
 def _bar(rows: "pd.DataFrame", colours: dict[str, Any], mean_col: str, low_col: str, high_col: str,
          ylabel: str, title: str) -> "Figure":
     methods = list(rows["method"])
@@ -185,6 +201,13 @@ def tradeoff_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: 
                   formats: Sequence[str] = FORMATS) -> list[Path]:
     """ms per iteration vs steps to goal, with std error bars and a labelled point per method."""
     return _per_task(_draw_tradeoff, "tradeoff", summary, out_dir, task, formats)
+
+
+def pareto_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+                formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Success rate (Wilson CI) against ms per iteration, a labelled point per method: the
+    cost-quality front of methods and planning models."""
+    return _per_task(_draw_pareto, "pareto", summary, out_dir, task, formats)
 
 
 def steps_bar(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,

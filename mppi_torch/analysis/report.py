@@ -27,7 +27,7 @@ from typing import Mapping, Sequence
 
 from .compare import compare_success, format_comparison, parse_pool, pooled_cells_label
 from .paper_reference import format_paper_comparison
-from .plots import write_plots
+from .plots import pareto_plot, write_plots
 from .tables import (format_tables, label_setting_variants, load_runs, summarize, sweep_settings, timing_notes,
                      write_csv)
 
@@ -93,6 +93,8 @@ def write_report(
         except ValueError:  # none of the paper's cells in this sweep
             pass
     paths.update(write_plots(summary, out))
+    if "planner" in df.columns and df["planner"].nunique() > 1:  # planning models compared: their front
+        paths["pareto"] = pareto_plot(summary, out)
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     if pooled:
         paths.update(_write_pooled(pooled, out))
