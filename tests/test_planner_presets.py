@@ -68,3 +68,16 @@ def test_a_coarse_planner_runs_on_the_cpu_at_the_control_period():
 def test_bad_planner_settings_are_refused_naming_the_value(overrides, match):
     with pytest.raises(Exception, match=match):
         compose_config(overrides)
+
+
+def test_the_report_of_a_planner_comparison_draws_its_front(tmp_path):
+    from pathlib import Path
+
+    from mppi_torch.analysis.report import write_report
+
+    sweep = Path(__file__).resolve().parent.parent / "docs/results/planner_fidelity/h100/paper_batched"
+    paths = write_report(sweep, tmp_path, n_boot=200)
+    assert sorted(p.name for p in paths["pareto"] if p.suffix == ".png") == [
+        "big_box_pareto.png", "stairs_pareto.png", "walk_straight_pareto.png"]
+    tables = (tmp_path / "tables.md").read_text()
+    assert "| CubicSpline-k4 (planner=fast_dt20, H=20) |" in tables

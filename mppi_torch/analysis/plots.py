@@ -150,12 +150,16 @@ def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> 
 
 def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
     fig, ax = _new_figure(7.0, 5.0)
-    for r in rows.itertuples(index=False):
-        if math.isnan(r.ms_mean) or math.isnan(r.success_pct):
-            continue
+    shown = [r for r in rows.itertuples(index=False) if not (math.isnan(r.ms_mean) or math.isnan(r.success_pct))]
+    span = max((r.ms_mean for r in shown), default=1.0) - min((r.ms_mean for r in shown), default=0.0) or 1.0
+    stacked: dict[tuple, int] = {}  # points that (nearly) coincide get their labels one above the other
+    for r in shown:
         yerr = _ci_err(np.array([r.success_pct]), np.array([r.success_ci_low]), np.array([r.success_ci_high]))
         ax.errorbar(r.ms_mean, r.success_pct, yerr=yerr, fmt="o", color=colours[r.method], capsize=4, markersize=7)
-        ax.annotate(shown_method(r.method), (r.ms_mean, r.success_pct), textcoords="offset points", xytext=(5, 4), fontsize=8)
+        spot = (round(r.ms_mean / span * 20), round(r.success_pct / 5))
+        level = stacked[spot] = stacked.get(spot, -1) + 1
+        ax.annotate(shown_method(r.method), (r.ms_mean, r.success_pct), textcoords="offset points",
+                    xytext=(5, 4 + 9 * level), fontsize=7, color=colours[r.method])
     ax.set_xlabel("Time per MPPI iteration (ms), mean over episodes")
     ax.set_ylabel("Success rate (%), 95% Wilson CI")
     ax.set_ylim(-5.0, 105.0)
