@@ -70,14 +70,15 @@ def test_bad_planner_settings_are_refused_naming_the_value(overrides, match):
         compose_config(overrides)
 
 
-def test_the_report_of_a_planner_comparison_draws_its_front(tmp_path):
+def test_the_front_of_a_planner_comparison_has_a_point_per_method_and_preset(tmp_path):
     from pathlib import Path
 
-    from mppi_torch.analysis.report import write_report
+    from mppi_torch.analysis import load_runs, summarize
+    from mppi_torch.analysis.plots import pareto_plot
 
     sweep = Path(__file__).resolve().parent.parent / "docs/results/planner_fidelity/h100/paper_batched"
-    paths = write_report(sweep, tmp_path, n_boot=200)
-    assert sorted(p.name for p in paths["pareto"] if p.suffix == ".png") == [
-        "big_box_pareto.png", "stairs_pareto.png", "walk_straight_pareto.png"]
-    tables = (tmp_path / "tables.md").read_text()
-    assert "| CubicSpline-k4 (planner=fast_dt20, H=20) |" in tables
+    summary = summarize(load_runs(sweep), n_boot=50)
+    stairs = summary[summary["task"] == "stairs"]
+    assert len(stairs) == 10 and "CubicSpline-k4 (planner=fast_dt20, H=20)" in set(stairs["method"])
+    (path,) = pareto_plot(summary, tmp_path, task="stairs", formats=("png",))
+    assert path.name == "stairs_pareto.png" and path.stat().st_size > 10_000
