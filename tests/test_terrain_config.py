@@ -166,7 +166,7 @@ def test_task_yaml_from_a_user_config_dir_composes_builds_and_runs(tmp_path) -> 
 @pytest.mark.parametrize(
     ("override", "message"),
     [
-        ("task.terrain.kind=hills", r"^task\.terrain\.kind='hills'; valid: \['box', 'flat', 'stairs'\]$"),
+        ("task.terrain.kind=hills", r"^task\.terrain\.kind='hills'; valid: \['box', 'flat', 'stairs'\] \(or module\.kind for a kind another package registers\)$"),
         ("task.terrain.riser_height=0", r"^task\.terrain\.riser_height=0\.0 must be > 0$"),
         ("task.terrain.landing_end_x=2.5",
          r"^task\.terrain\.landing_end_x=2\.5 must exceed the last riser's x=2\.9\d*$"),
@@ -246,3 +246,24 @@ def test_a_run_dir_written_with_task_scene_still_loads(tmp_path) -> None:
         old["task"]["scene"] = scene
         (tmp_path / "config.yaml").write_text(OmegaConf.to_yaml(old))
         assert load_run_config(tmp_path).task.terrain == cfg.task.terrain
+
+
+def test_a_kind_from_another_module_is_named_module_dot_kind(tmp_path, monkeypatch) -> None:
+    """A task names a kind its own package registers as ``module.kind``: the module is imported then."""
+    from mppi_torch.scenes import build_scene
+
+    (tmp_path / "their_terrains.py").write_text(
+        "import mujoco\n"
+        "from mppi_torch.scenes import terrain_geom, terrain_kind\n\n"
+        "@terrain_kind('test_plank')\n"
+        "def add_plank(spec, terrain, friction):\n"
+        "    terrain_geom(spec, friction, name='plank', type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5, 0.5, 0.02], pos=[1.0, 0.0, 0.02])\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    try:
+        cfg = compose_config(["task.terrain.kind=their_terrains.test_plank"])
+        assert build_scene(cfg.task.terrain).compile().geom("plank").size[2] == pytest.approx(0.02)
+        with pytest.raises(ConfigError, match=r"kind='no_such_pkg.ramp': its module 'no_such_pkg' cannot be imported"):
+            compose_config(["task.terrain.kind=no_such_pkg.ramp"])
+    finally:
+        TERRAIN_KINDS.pop("test_plank", None)
