@@ -1,0 +1,6 @@
+- planner=dt20
+- task=big_box
+- method=cubic_k4
+- seed=0
+- experiment=planner_fidelity
+- progress=False

@@ -1,0 +1,6 @@
+- planner=fast_dt20
+- task=stairs
+- method=cubic_k4
+- seed=1
+- experiment=planner_fidelity
+- progress=False

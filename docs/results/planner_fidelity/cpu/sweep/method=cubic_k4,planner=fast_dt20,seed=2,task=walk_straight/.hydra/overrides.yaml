@@ -1,0 +1,6 @@
+- planner=fast_dt20
+- task=walk_straight
+- method=cubic_k4
+- seed=2
+- experiment=planner_fidelity
+- progress=False

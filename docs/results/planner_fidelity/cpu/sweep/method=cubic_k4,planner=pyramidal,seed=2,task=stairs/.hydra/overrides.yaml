@@ -1,0 +1,6 @@
+- planner=pyramidal
+- task=stairs
+- method=cubic_k4
+- seed=2
+- experiment=planner_fidelity
+- progress=False
