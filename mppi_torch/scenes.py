@@ -244,7 +244,7 @@ def registered_kind(kind: str) -> TerrainKind:
     import importlib
 
     module, dot, name = str(kind).rpartition(".")
-    if dot and name not in TERRAIN_KINDS:
+    if dot:  # its module first, whatever is registered already (an import is done once)
         try:
             importlib.import_module(module)
         except ImportError as err:

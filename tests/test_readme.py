@@ -11,6 +11,18 @@ def python_blocks() -> list[str]:
 
 
 def test_readme_python_examples_run(tmp_path, monkeypatch):
+    from mppi_torch.scenes import TERRAIN_KINDS
+
+    # the examples register a terrain kind: the tests after this one see the built-in kinds only
+    kinds_before = dict(TERRAIN_KINDS)
+    try:
+        _run_blocks(tmp_path, monkeypatch)
+    finally:
+        TERRAIN_KINDS.clear()
+        TERRAIN_KINDS.update(kinds_before)
+
+
+def _run_blocks(tmp_path, monkeypatch):
     blocks = python_blocks()
     assert len(blocks) >= 2
     monkeypatch.chdir(tmp_path)  # the checkpoint example writes under runs/
