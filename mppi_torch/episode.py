@@ -60,7 +60,7 @@ def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> S
 def _sampler_key(sc: SamplerConfig) -> tuple:
     """What makes two episodes' samplers the same (they then share one controller)."""
     per_step = sampler_class(sc._target_).one_knot_per_step
-    return (sc._target_, None if per_step else sc.num_knots, tuple(sorted((sc.params or {}).items())), sc.noise_mode,
+    return (sc._target_, None if per_step else sc.num_knots, repr(sorted((sc.params or {}).items())), sc.noise_mode,
             sc.noise_correlation, sc.sigma_scale)
 
 

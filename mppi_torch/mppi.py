@@ -10,7 +10,8 @@ from typing import Sequence
 
 import torch
 
-from .config import DELAY_SAMPLINGS, NOMINAL_MODES, SAMPLE_AROUND, WEIGHTINGS, MPPIConfig, check_temperature
+# the setting names live with the settings (config); they are re-exported here beside the controller
+from .config import DELAY_SAMPLINGS, NOMINAL_MODES, SAMPLE_AROUND, WEIGHTINGS, MPPIConfig, check_temperature  # noqa: F401
 from .shapes import require_shape
 from .samplers import SampleBatch, Sampler
 
