@@ -143,15 +143,12 @@ def format_smoothness_table(smooth: "pd.DataFrame", task: str) -> str:
     return "\n".join(lines)
 
 
-def load_bench_timing(path: str | os.PathLike, backend: str = "warp", variant: str = "default") -> "pd.DataFrame":
-    """Clean timings from a `bench/bench_backends.py` JSON: columns N, iteration_ms (one controller).
+def bench_points(path: str | os.PathLike) -> list[dict]:
+    """The points of a `bench/bench_backends.py` JSON (one dict per backend, task, planner, N, ...).
 
-    Runs sharing a GPU (batched, or side by side on streams) time their iterations under
-    contention; the bench times one controller alone, which is what a real-time budget is about.
+    Raises FileNotFoundError for a missing file and ValueError for one that is not such a JSON.
     """
     import json
-
-    import pandas as pd
 
     file = Path(path)
     if not file.is_file():
@@ -162,10 +159,22 @@ def load_bench_timing(path: str | os.PathLike, backend: str = "warp", variant: s
         doc = json.loads(text[start:] if start >= 0 else text)
     except json.JSONDecodeError as err:
         raise ValueError(f"{str(file)!r} is not a bench_backends JSON: {err}") from None
-    points = [p for p in doc.get("points", []) if p.get("backend") == backend and p.get("variant") == variant]
+    return list(doc.get("points", []))
+
+
+def load_bench_timing(path: str | os.PathLike, backend: str = "warp", variant: str = "default") -> "pd.DataFrame":
+    """Clean timings from a `bench/bench_backends.py` JSON: columns N, iteration_ms (one controller).
+
+    Runs sharing a GPU (batched, or side by side on streams) time their iterations under
+    contention; the bench times one controller alone, which is what a real-time budget is about.
+    """
+    import pandas as pd
+
+    every = bench_points(path)
+    points = [p for p in every if p.get("backend") == backend and p.get("variant") == variant]
     if not points:
-        raise ValueError(f"{str(file)!r} has no {backend}/{variant} points; it has "
-                         f"{sorted({(p.get('backend'), p.get('variant')) for p in doc.get('points', [])})}")
+        raise ValueError(f"{str(path)!r} has no {backend}/{variant} points; it has "
+                         f"{sorted({(p.get('backend'), p.get('variant')) for p in every})}")
     return pd.DataFrame({"N": [p["N"] for p in points], "iteration_ms": [p["iteration_ms"] for p in points]}).sort_values("N")
 
 

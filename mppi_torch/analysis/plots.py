@@ -8,6 +8,7 @@ files are written atomically. Undefined values (NaN) are drawn as nothing: no ba
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from pathlib import Path
@@ -148,7 +149,8 @@ def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> 
     return fig
 
 
-def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any],
+                 x_label: str = "Time per MPPI iteration (ms), mean over episodes") -> "Figure":
     fig, ax = _new_figure(7.0, 5.0)
     shown = [r for r in rows.itertuples(index=False) if not (math.isnan(r.ms_mean) or math.isnan(r.success_pct))]
     span = max((r.ms_mean for r in shown), default=1.0) - min((r.ms_mean for r in shown), default=0.0) or 1.0
@@ -160,7 +162,7 @@ def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "F
         level = stacked[spot] = stacked.get(spot, -1) + 1
         ax.annotate(shown_method(r.method), (r.ms_mean, r.success_pct), textcoords="offset points",
                     xytext=(5, 4 + 9 * level), fontsize=7, color=colours[r.method])
-    ax.set_xlabel("Time per MPPI iteration (ms), mean over episodes")
+    ax.set_xlabel(x_label)
     ax.set_ylabel("Success rate (%), 95% Wilson CI")
     ax.set_ylim(-5.0, 105.0)
     ax.set_title(f"{task}: success against computation", fontsize=12)
@@ -208,10 +210,12 @@ def tradeoff_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: 
 
 
 def pareto_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
-                formats: Sequence[str] = FORMATS) -> list[Path]:
-    """Success rate (Wilson CI) against ms per iteration, a labelled point per method: the
-    cost-quality front of methods and planning models."""
-    return _per_task(_draw_pareto, "pareto", summary, out_dir, task, formats)
+                formats: Sequence[str] = FORMATS, x_label: str | None = None) -> list[Path]:
+    """Success rate (Wilson CI) against ms per iteration (``ms_mean``), a labelled point per method:
+    the cost-quality front of methods and planning models. x_label: where ``ms_mean`` comes from,
+    if not the episodes' own mean (see `analysis.planners.pareto_summary`)."""
+    draw = _draw_pareto if x_label is None else functools.partial(_draw_pareto, x_label=x_label)
+    return _per_task(draw, "pareto", summary, out_dir, task, formats)
 
 
 def steps_bar(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,

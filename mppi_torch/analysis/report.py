@@ -93,8 +93,8 @@ def write_report(
         except ValueError:  # none of the paper's cells in this sweep
             pass
     paths.update(write_plots(summary, out))
-    if "planner" in df.columns and df["planner"].nunique() > 1:  # planning models compared: their front
-        paths["pareto"] = pareto_plot(summary, out)
+    if "planner" in df.columns and df["planner"].nunique() > 1:  # planning models compared
+        paths.update(_write_planners(df, summary, out, timing=timing))
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     if pooled:
         paths.update(_write_pooled(pooled, out))
@@ -118,6 +118,35 @@ def _write_pooled(pooled, out: Path) -> dict[str, Path]:
     return {
         "pooled": write_text(out / "pooled.md", "# Methods compared over pooled cells\n\n" + "\n\n".join(sections) + "\n"),
         "pooled_csv": write_csv(pd.concat(frames, ignore_index=True), out / "pooled.csv"),
+    }
+
+
+def _write_planners(df, summary, out: Path, *, timing=None) -> dict[str, Path | list[Path]]:
+    """planners.md / planners.csv (each preset against the faithful planner) and the Pareto figures;
+    with a bench timing of the presets at the sweep's backend and N, both use its clean times."""
+    from ..io import write_text
+    from .planners import compare_planners, format_planner_table, pareto_summary, planner_timing
+    from .tables import TASK_ORDER, ordered
+
+    backends, sizes = sorted(set(df["backend"].dropna())), sorted(set(df["N"].dropna().astype(int)))
+    times, source = None, "the episodes' own mean (on the machines and under the load they ran with)"
+    if timing is not None and len(backends) == 1 and len(sizes) == 1:
+        try:
+            times = planner_timing(timing, backends[0], sizes[0])
+            source = f"{backends[0]} bench at N = {sizes[0]}"
+        except ValueError:  # a bench of other backends or sizes (for the N figure): the episodes' times
+            pass
+    table = compare_planners(df, summary, times)
+    sections = [f"## {task}\n\n{format_planner_table(table, task)}" for task in ordered(table["task"], TASK_ORDER)]
+    cited = f"{source}, `{Path(timing).name}`" if times else source
+    head = ("# Planning models against the faithful planner\n\np: two-sided Fisher exact test of a preset's "
+            "successes against the same method's with `planner=task`; steps: mean ± std over successes; "
+            f"ms per iteration: {cited}.\n\n")
+    label = f"Time per MPPI iteration (ms), {source}" if times else None
+    return {
+        "planners": write_text(out / "planners.md", head + "\n\n".join(sections) + "\n"),
+        "planners_csv": write_csv(table, out / "planners.csv"),
+        "pareto": pareto_plot(pareto_summary(summary, table) if times else summary, out, x_label=label),
     }
 
 
@@ -162,7 +191,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
     p.add_argument("--pool", action="append", default=[], metavar="COLUMN=V1,V2",
                    help="compare the methods' success pooled over these cells (repeatable), e.g. push_impulse=16,24,32")
-    p.add_argument("--timing", default=None, help="bench/bench_backends.py JSON: its one-controller times go on the N figure")
+    p.add_argument("--timing", default=None,
+                   help="bench/bench_backends.py JSON: its one-controller times go on the N figure, and its "
+                        "planner presets' times into planners.md and the Pareto figure")
     return p
 
 

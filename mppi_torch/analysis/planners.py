@@ -1,0 +1,133 @@
+"""Planning models compared: each planner preset against the faithful planner, per task and method.
+
+A result row's ``planner`` column names its preset (``conf/planner/``); ``task`` is the task's own,
+faithful planning model. :func:`compare_planners` puts every (task, method, preset) cell beside the
+same method's faithful cell: success with its Wilson 95 % interval and the two-sided Fisher exact p
+of the 2x2 table against the faithful cell, steps to goal, action rate and ms per iteration.
+
+Episodes time their iterations on whatever machine ran them, often several episodes side by side;
+a `bench/bench_backends.py --planners ...` JSON times each preset alone on one machine. Given one
+(``timing``), the table's ``bench_ms`` column and the Pareto figure's x axis are that clean time of
+the task's preset at the sweep's N; without one they are the episodes' own mean.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import TYPE_CHECKING
+
+from ..labels import without_qualifier
+from .axes import bench_points
+from .compare import fisher_exact_p
+from .tables import METHOD_ORDER, TASK_ORDER, _as_bool, ordered, wilson_interval
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+FAITHFUL = "task"  # the preset that keeps the task's own planning model
+
+PLANNER_COLUMNS: tuple[str, ...] = (
+    "task", "method", "planner", "label", "successes", "n", "success_pct", "success_ci_low", "success_ci_high",
+    "p_vs_faithful", "steps_success_mean", "steps_success_std", "steps_capped_mean", "action_rate_mean",
+    "ms_mean", "bench_ms",
+)
+
+
+def base_method(label: str) -> str:
+    """The method a row's label names, without what a planner preset adds to it.
+
+    The preset is the ``planner=`` qualifier. A preset that changes the timestep also sets the
+    horizon (0.4 s at 20 ms is H = 20), and a table whose rows differ in H shows it as an ``H=``
+    qualifier on every row, so that one goes too; rows that differ in H for any other reason then
+    fall into one cell, which `compare_planners` refuses.
+    ``"CubicSpline-k4 (planner=dt20, H=20)"`` -> ``"CubicSpline-k4"``.
+    """
+    return without_qualifier(without_qualifier(label, "planner"), "H")
+
+
+def planner_timing(path: str | os.PathLike, backend: str, n: int) -> dict[tuple[str, str], float]:
+    """{(task, planner preset): iteration ms} of a bench_backends JSON's ``backend`` points at N = n
+    (default variant). A point without a ``planner`` key timed the task's own planning model."""
+    times = {
+        (p["task"], p.get("planner", FAITHFUL)): float(p["iteration_ms"])
+        for p in bench_points(path)
+        if p.get("backend") == backend and p.get("variant", "default") == "default" and int(p.get("N", -1)) == n
+    }
+    if not times:
+        raise ValueError(f"{str(path)!r} has no {backend} points at N={n}; run bench/bench_backends.py "
+                         f"--backends {backend} --samples {n} --planners ...")
+    return times
+
+
+def compare_planners(df: "pd.DataFrame", summary: "pd.DataFrame",
+                     timing: dict[tuple[str, str], float] | None = None) -> "pd.DataFrame":
+    """One row per (task, method, planner preset) with PLANNER_COLUMNS (percentages in 0-100).
+
+    df: the episodes (`load_runs`); summary: `summarize(df)` (its rows give steps, action rate and
+    ms per label). ``p_vs_faithful`` is NaN on the faithful rows and where the method has no
+    faithful episodes in df. timing: see `planner_timing`; ``bench_ms`` is NaN without it.
+    """
+    import pandas as pd
+
+    if "planner" not in df.columns:
+        raise ValueError("the results have no 'planner' column: they compare no planning models")
+    by_label = summary.set_index(["task", "method"])
+    cells = df.assign(base=[base_method(m) for m in df["method"]])
+    rows = []
+    for task in ordered(cells["task"], TASK_ORDER):
+        dt = cells[cells["task"] == task]
+        for method in ordered(dt["base"], METHOD_ORDER):
+            dm = dt[dt["base"] == method]
+            faithful = _as_bool(dm[dm["planner"] == FAITHFUL]["success"])
+            for planner in [FAITHFUL] + sorted(set(dm["planner"]) - {FAITHFUL}):
+                dp = dm[dm["planner"] == planner]
+                if dp.empty:
+                    continue
+                labels = sorted(set(dp["method"]))
+                if len(labels) > 1:
+                    raise ValueError(f"{task}, {method}, planner={planner}: one cell holds several settings "
+                                     f"{labels}; report them apart")
+                label = labels[0]
+                success = _as_bool(dp["success"])
+                k, n = int(success.sum()), len(success)
+                low, high = wilson_interval(k, n)
+                s = by_label.loc[(task, label)]
+                p = (fisher_exact_p(k, n, int(faithful.sum()), len(faithful))
+                     if planner != FAITHFUL and len(faithful) else math.nan)
+                rows.append({
+                    "task": task, "method": method, "planner": planner, "label": label, "successes": k, "n": n,
+                    "success_pct": 100.0 * k / n, "success_ci_low": 100.0 * low, "success_ci_high": 100.0 * high,
+                    "p_vs_faithful": p, "steps_success_mean": s["steps_success_mean"],
+                    "steps_success_std": s["steps_success_std"], "steps_capped_mean": s["steps_capped_mean"],
+                    "action_rate_mean": s["action_rate_mean"], "ms_mean": s["ms_mean"],
+                    "bench_ms": (timing or {}).get((task, planner), math.nan),
+                })
+    return pd.DataFrame(rows, columns=list(PLANNER_COLUMNS))
+
+
+def format_planner_table(table: "pd.DataFrame", task: str) -> str:
+    """Markdown table of `compare_planners` for one task: a method's presets under its faithful row."""
+    rows = table[table["task"] == task]
+    timed = rows["bench_ms"].notna().any()
+    ms_head = "ms / iteration (bench)" if timed else "ms / iteration (episodes)"
+    lines = [f"| Method | Planner | successes | success [95% Wilson CI] | p vs faithful | steps to goal (successes) "
+             f"| action rate | {ms_head} |", "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for r in rows.itertuples():
+        p = "-" if math.isnan(r.p_vs_faithful) else f"{r.p_vs_faithful:.3f}"
+        steps = "-" if math.isnan(r.steps_success_mean) else (
+            f"{r.steps_success_mean:.0f}" + ("" if math.isnan(r.steps_success_std) else f" ± {r.steps_success_std:.0f}"))
+        ms = r.bench_ms if timed else r.ms_mean
+        lines.append(f"| {r.method} | {r.planner} | {r.successes}/{r.n} | {r.success_pct:.0f}% "
+                     f"[{r.success_ci_low:.0f}, {r.success_ci_high:.0f}] | {p} | {steps} | "
+                     f"{r.action_rate_mean:.4f} | {'-' if math.isnan(ms) else f'{ms:.2f}'} |")
+    return "\n".join(lines)
+
+
+def pareto_summary(summary: "pd.DataFrame", table: "pd.DataFrame") -> "pd.DataFrame":
+    """``summary`` with each label's ``ms_mean`` replaced by its bench time where the table has one,
+    so the Pareto figure places every preset at its clean cost."""
+    bench = {(r.task, r.label): r.bench_ms for r in table.itertuples() if not math.isnan(r.bench_ms)}
+    out = summary.copy()
+    out["ms_mean"] = [bench.get((t, m), ms) for t, m, ms in zip(out["task"], out["method"], out["ms_mean"])]
+    return out
