@@ -1,0 +1,7 @@
+- planner=impratio10
+- task=big_box
+- method=bezier_cp4
+- seed=0
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

@@ -1,0 +1,7 @@
+- planner=impratio10
+- task=stairs
+- method=cubic_k4
+- seed=12
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

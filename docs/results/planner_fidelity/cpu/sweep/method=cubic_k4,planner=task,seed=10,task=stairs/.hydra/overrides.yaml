@@ -1,0 +1,7 @@
+- planner=task
+- task=stairs
+- method=cubic_k4
+- seed=10
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

@@ -1,0 +1,7 @@
+- planner=dt20
+- task=walk_straight
+- method=cubic_k8
+- seed=1
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

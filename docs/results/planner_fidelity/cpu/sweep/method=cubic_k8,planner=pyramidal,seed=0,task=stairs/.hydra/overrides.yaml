@@ -1,0 +1,7 @@
+- planner=pyramidal
+- task=stairs
+- method=cubic_k8
+- seed=0
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

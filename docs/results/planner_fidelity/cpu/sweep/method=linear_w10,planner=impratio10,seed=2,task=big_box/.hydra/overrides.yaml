@@ -1,0 +1,7 @@
+- planner=impratio10
+- task=big_box
+- method=linear_w10
+- seed=2
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False
