@@ -149,8 +149,7 @@ def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> 
     return fig
 
 
-def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any],
-                 x_label: str = "Time per MPPI iteration (ms), mean over episodes") -> "Figure":
+def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any], *, x_label: str) -> "Figure":
     fig, ax = _new_figure(7.0, 5.0)
     shown = [r for r in rows.itertuples(index=False) if not (math.isnan(r.ms_mean) or math.isnan(r.success_pct))]
     span = max((r.ms_mean for r in shown), default=1.0) - min((r.ms_mean for r in shown), default=0.0) or 1.0
@@ -214,7 +213,7 @@ def pareto_plot(summary: "pd.DataFrame", out_dir: str | os.PathLike, *, task: st
     """Success rate (Wilson CI) against ms per iteration (``ms_mean``), a labelled point per method:
     the cost-quality front of methods and planning models. x_label: where ``ms_mean`` comes from,
     if not the episodes' own mean (see `analysis.planners.pareto_summary`)."""
-    draw = _draw_pareto if x_label is None else functools.partial(_draw_pareto, x_label=x_label)
+    draw = functools.partial(_draw_pareto, x_label=x_label or "Time per MPPI iteration (ms), mean over episodes")
     return _per_task(draw, "pareto", summary, out_dir, task, formats)
 
 
