@@ -1,0 +1,7 @@
+- planner=impratio10
+- task=stairs
+- method=normal
+- seed=1
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False
