@@ -52,7 +52,7 @@ def planner_timing(path: str | os.PathLike, backend: str, n: int) -> dict[tuple[
     times = {
         (p["task"], p.get("planner", FAITHFUL)): float(p["iteration_ms"])
         for p in bench_points(path)
-        if p.get("backend") == backend and p.get("variant", "default") == "default" and int(p.get("N", -1)) == n
+        if p.get("backend") == backend and p.get("variant") == "default" and int(p.get("N", -1)) == n
     }
     if not times:
         raise ValueError(f"{str(path)!r} has no {backend} points at N={n}; run bench/bench_backends.py "

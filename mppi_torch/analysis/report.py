@@ -61,9 +61,9 @@ def write_report(
     Keys: ``episodes``, ``summary``, ``tables`` (single paths) and ``radar``, ``tradeoff``,
     ``steps``, ``success`` (lists of figure paths). Raises FileNotFoundError / ValueError like
     :func:`load_runs`. timing: a bench_backends JSON whose clean one-controller times the
-    sample-efficiency figure shows next to the runs' own, and which, in a sweep over planner
-    presets, give ``planners.md`` and the Pareto figures each preset's cost. Several sweep dirs pool their episodes
-    (see :func:`load_runs`); out_dir is then required. pools: {column: values} selections, each
+    sample-efficiency figure shows next to the runs' own; in a sweep over planner presets they
+    give ``planners.md`` and the Pareto figures each preset's cost. Several sweep dirs pool their
+    episodes (see :func:`load_runs`); out_dir is then required. pools: {column: values} selections, each
     written to ``pooled.md``/``pooled.csv`` as a method comparison (key ``pooled``).
     """
     from ..io import write_text
