@@ -8,7 +8,7 @@ save_trace: false
 hydra:
   sweeper:
     params:
-      planner: task,pyramidal,impratio10,iter3,body_frictionless,dt20,fast,fast_dt20
+      planner: task,pyramidal,impratio10,iter8,iter5,iter3,body_frictionless,dt20,fast,fast_dt20
       task: walk_straight,stairs,big_box
       method: cubic_k4,cubic_k8,bezier_cp4,linear_w10,normal
       seed: range(0,10)
