@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from mppi_torch.compose import compose_config
+from mppi_torch.compose import CONF_DIR, compose_config
 from mppi_torch.config import ConfigError
 from mppi_torch.episode import run_episodes
 from mppi_torch.mppi import shift_trajectory
@@ -41,6 +41,24 @@ def test_condims_reach_the_compiled_planning_model():
     assert condim["stair_0"] == condim["floor"] == 1 and condim["FL_foot"] == 4
     faithful = build_model(cfg.task.terrain, compose_config(["task=stairs"]).task.planner_model)
     assert faithful.geom_condim[names.index("stair_0")] == 3 and faithful.opt.tolerance == model.opt.tolerance
+
+
+PRESETS = sorted(path.stem for path in (CONF_DIR / "planner").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_every_preset_names_itself_and_changes_only_the_planning_model(preset):
+    faithful, cfg = compose_config(["task=stairs"]), compose_config(["task=stairs", f"planner={preset}"])
+    assert cfg.planner_preset == preset  # the rows' planner column and the labels read it
+    assert cfg.task.plant_model == faithful.task.plant_model
+    assert (cfg.task.planner_model == faithful.task.planner_model) == (preset == "task")
+
+
+def test_a_newton_cap_alone_leaves_the_line_search_at_mujocos_default():
+    for preset, cap in (("iter8", 8), ("iter5", 5)):
+        task = compose_config([f"planner={preset}"]).task
+        model = build_model(task.terrain, task.planner_model)
+        assert (model.opt.iterations, model.opt.ls_iterations) == (cap, 50)
 
 
 def test_a_half_step_shift_reads_the_trajectory_between_its_steps():
