@@ -1,0 +1,7 @@
+- planner=iter8
+- task=big_box
+- method=cubic_k4
+- seed=5
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

@@ -1,0 +1,7 @@
+- planner=iter8
+- task=walk_straight
+- method=cubic_k4
+- seed=7
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False

@@ -1,0 +1,7 @@
+- planner=impratio10
+- task=big_box
+- method=cubic_k8
+- seed=8
+- experiment=planner_fidelity
+- backend.nthread=1
+- progress=False
