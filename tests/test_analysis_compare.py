@@ -12,8 +12,8 @@ import pytest
 from conftest import assert_one_line_cli_error, console_command
 
 from mppi_torch.analysis import wilson_interval, write_report
-from mppi_torch.analysis.compare import (compare_success, fisher_exact_p, format_comparison, parse_pool, pool_cells,
-                                         pooled_cells_label)
+from mppi_torch.analysis.compare import (compare_success, fisher_exact_p, format_comparison, format_p, parse_pool,
+                                         pool_cells, pooled_cells_label)
 
 REPORT_CLI = console_command("mppi-report", "mppi_torch.analysis.report")
 
@@ -41,6 +41,11 @@ def test_fisher_exact_matches_scipy():
 def test_fisher_exact_rejects_impossible_counts(args):
     with pytest.raises(ValueError, match="successes="):
         fisher_exact_p(*args)
+
+
+def test_a_tiny_p_is_printed_as_a_bound_not_as_zero():
+    p = fisher_exact_p(14, 15, 0, 5)  # 3.9e-4: the faithful stairs planner against one that never climbs
+    assert (format_p(p), format_p(0.0226), format_p(math.nan)) == ("< 0.001", "0.023", "-")
 
 
 def episodes() -> pd.DataFrame:

@@ -34,6 +34,14 @@ def fisher_exact_p(successes_a: int, n_a: int, successes_b: int, n_b: int) -> fl
     return min(1.0, float(p))
 
 
+def format_p(p: float) -> str:
+    """A p-value for a table: 3 decimals, "< 0.001" below that (0.000 would read as impossible),
+    "-" for NaN (the reference row itself)."""
+    if math.isnan(p):
+        return "-"
+    return "< 0.001" if p < 0.001 else f"{p:.3f}"
+
+
 def pool_cells(df: "pd.DataFrame", where: Mapping[str, Sequence] | None = None) -> "pd.DataFrame":
     """The episodes whose column values lie in ``where`` ({column: values}); all of them if None.
 
@@ -104,9 +112,8 @@ def format_comparison(comparison: "pd.DataFrame", task: str, where: Mapping[str,
     lines = [f"Pooled over {cells}; p: two-sided Fisher exact test against {rows['best'].iloc[0]}.", "",
              "| Method | successes | success [95% Wilson CI] | p vs best |", "| --- | ---: | ---: | ---: |"]
     for r in rows.itertuples():
-        p = "-" if math.isnan(r.p_vs_best) else f"{r.p_vs_best:.3f}"
         lines.append(f"| {r.method} | {r.successes}/{r.n} | {r.success_pct:.0f}% [{r.success_ci_low:.0f}, "
-                     f"{r.success_ci_high:.0f}] | {p} |")
+                     f"{r.success_ci_high:.0f}] | {format_p(r.p_vs_best)} |")
     return "\n".join(lines)
 
 

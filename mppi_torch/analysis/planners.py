@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..labels import without_qualifier
 from .axes import bench_points
-from .compare import fisher_exact_p
+from .compare import fisher_exact_p, format_p
 from .tables import METHOD_ORDER, TASK_ORDER, _as_bool, ordered, wilson_interval
 
 if TYPE_CHECKING:
@@ -114,12 +114,11 @@ def format_planner_table(table: "pd.DataFrame", task: str) -> str:
     lines = [f"| Method | Planner | successes | success [95% Wilson CI] | p vs faithful | steps to goal (successes) "
              f"| action rate | {ms_head} |", "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for r in rows.itertuples():
-        p = "-" if math.isnan(r.p_vs_faithful) else f"{r.p_vs_faithful:.3f}"
         steps = "-" if math.isnan(r.steps_success_mean) else (
             f"{r.steps_success_mean:.0f}" + ("" if math.isnan(r.steps_success_std) else f" ± {r.steps_success_std:.0f}"))
         ms = r.bench_ms if timed else r.ms_mean
         lines.append(f"| {r.method} | {r.planner} | {r.successes}/{r.n} | {r.success_pct:.0f}% "
-                     f"[{r.success_ci_low:.0f}, {r.success_ci_high:.0f}] | {p} | {steps} | "
+                     f"[{r.success_ci_low:.0f}, {r.success_ci_high:.0f}] | {format_p(r.p_vs_faithful)} | {steps} | "
                      f"{r.action_rate_mean:.4f} | {'-' if math.isnan(ms) else f'{ms:.2f}'} |")
     return "\n".join(lines)
 
