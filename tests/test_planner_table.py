@@ -11,7 +11,8 @@ import pytest
 from scipy.stats import fisher_exact
 
 from mppi_torch.analysis import load_runs, summarize
-from mppi_torch.analysis.planners import base_method, compare_planners, format_planner_table, planner_timing
+from mppi_torch.analysis.planners import (base_method, compare_planners, format_planner_table, pareto_summary,
+                                          planner_timing)
 from mppi_torch.analysis.report import write_report
 from mppi_torch.analysis.tables import label_setting_variants
 
@@ -82,3 +83,15 @@ def test_the_report_of_a_planner_sweep_has_the_table_and_a_front_at_bench_times(
     assert "| CubicSpline-k4 | impratio10 |" in formatted
     (png,) = [p for p in paths["pareto"] if p.suffix == ".png"]
     assert png.name == "stairs_pareto.png" and png.stat().st_size > 10_000
+
+
+def test_the_front_leaves_out_a_preset_the_bench_did_not_time():
+    df = label_setting_variants(load_runs(_stairs_k4_runs()))
+    summary = summarize(df, n_boot=20)
+    times = planner_timing(STUDY / "bench_cpu_planners.json", "cpu", 30)
+    table = compare_planners(df, summary, times)
+    front = pareto_summary(summary, table)
+    untimed = set(table.loc[table["bench_ms"].isna(), "label"])
+    assert untimed and not untimed & set(front["method"])  # iter8, iter5: not at their episodes' ms
+    for row in front.itertuples():
+        assert row.ms_mean == times[("stairs", df.loc[df["method"] == row.method, "planner"].iloc[0])]

@@ -124,9 +124,11 @@ def format_planner_table(table: "pd.DataFrame", task: str) -> str:
 
 
 def pareto_summary(summary: "pd.DataFrame", table: "pd.DataFrame") -> "pd.DataFrame":
-    """``summary`` with each label's ``ms_mean`` replaced by its bench time where the table has one,
-    so the Pareto figure places every preset at its clean cost."""
+    """The rows of ``summary`` whose label the table has a bench time for, with ``ms_mean`` replaced
+    by that time, so the Pareto figure places every preset at its clean cost. A label the bench did
+    not time is left out: its episodes' own ms would sit on the bench's axis at another scale."""
     bench = {(r.task, r.label): r.bench_ms for r in table.itertuples() if not math.isnan(r.bench_ms)}
-    out = summary.copy()
-    out["ms_mean"] = [bench.get((t, m), ms) for t, m, ms in zip(out["task"], out["method"], out["ms_mean"])]
+    keys = list(zip(summary["task"], summary["method"]))
+    out = summary[[key in bench for key in keys]].copy()
+    out["ms_mean"] = [bench[key] for key in zip(out["task"], out["method"])]
     return out
