@@ -79,8 +79,7 @@ def test_the_report_of_a_planner_sweep_has_the_table_and_a_front_at_bench_times(
     timed = {p["planner"] for p in json.loads((STUDY / "bench_cpu_planners.json").read_text())["points"]}
     assert stairs.loc[stairs["planner"].isin(timed), "bench_ms"].notna().all()
     assert stairs.loc[~stairs["planner"].isin(timed), "bench_ms"].isna().all()  # no other preset's time
-    formatted = format_planner_table(table, "stairs")
-    assert "| CubicSpline-k4 | impratio10 |" in formatted
+    assert "| CubicSpline-k4 | impratio10 |" in format_planner_table(table, "stairs")
     (png,) = [p for p in paths["pareto"] if p.suffix == ".png"]
     assert png.name == "stairs_pareto.png" and png.stat().st_size > 10_000
 

@@ -128,7 +128,6 @@ def pareto_summary(summary: "pd.DataFrame", table: "pd.DataFrame") -> "pd.DataFr
     by that time, so the Pareto figure places every preset at its clean cost. A label the bench did
     not time is left out: its episodes' own ms would sit on the bench's axis at another scale."""
     bench = {(r.task, r.label): r.bench_ms for r in table.itertuples() if not math.isnan(r.bench_ms)}
-    keys = list(zip(summary["task"], summary["method"]))
-    out = summary[[key in bench for key in keys]].copy()
+    out = summary[[key in bench for key in zip(summary["task"], summary["method"])]].copy()
     out["ms_mean"] = [bench[key] for key in zip(out["task"], out["method"])]
     return out
