@@ -6,6 +6,7 @@ defaults:
   - run_dirnames             # hydra.job.config.override_dirname.exclude_keys (mppi_torch.rows)
   - task: walk_straight
   - sampler: cubic
+  - optimizer: mppi            # the update rule (conf/optimizer/): mppi, predictive, cem, dial, adaptive_cov
   - backend: cpu
   - planner: task             # planning-model preset (conf/planner/): task = the task's own physics
   - _self_

@@ -200,6 +200,17 @@ class SamplerConfig:
 
 
 @dataclass
+class OptimizerConfig:
+    """An optimizer, the update rule of the controller (conf/optimizer/*.yaml: one file per rule)."""
+
+    # the optimizer class, a mppi_torch.optimizers.Optimizer subclass, by module path (Hydra's _target_)
+    _target_: str = "mppi_torch.optimizers.MPPI"
+    # its own constructor arguments (CEM: elite_fraction, ...); MPPI's temperature and weighting are
+    # the run's mppi.temperature / mppi.weighting
+    params: Dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
 class BackendConfig:
     name: str = "cpu"
     nthread: Optional[int] = None  # CPU rollout threads; None = one per core
@@ -211,7 +222,6 @@ class BackendConfig:
     njmax: Optional[int] = None
 
 
-WEIGHTINGS = ("softmax", "minmax")
 NOMINAL_MODES = ("trajectory", "knots")
 # where a delay-aware planner's knots lie: over the whole horizon, the steps already sent then
 # overwritten; or over the steps from the last action sent on, that
@@ -222,13 +232,6 @@ DELAY_SAMPLINGS = ("horizon", "after_sent")
 # the nominal from its knots -- Bezier always, the others once the warm start has shifted it
 SAMPLE_AROUND = ("knots", "nominal")
 
-
-
-
-def check_temperature(temperature: float, prefix: str = "") -> None:
-    """ValueError unless the MPPI temperature lambda is a finite number > 0."""
-    if not 0 < temperature < math.inf:
-        raise ValueError(f"{prefix}temperature lambda={temperature} must be a finite number > 0")
 
 
 @dataclass
@@ -253,6 +256,7 @@ class MPPIConfig:
     def validate(self, prefix: str = "") -> None:
         """Raise ValueError naming the bad value and the valid choices; prefix names the settings
         in the message as the caller knows them (``mppi.`` for a run's config)."""
+        from .optimizers.mppi import WEIGHTINGS, check_temperature
         from .samplers.bases import is_integer
 
         p = prefix
@@ -296,6 +300,7 @@ class DisturbanceSettings:
 class RunConfig:
     task: TaskConfig = MISSING
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     backend: BackendConfig = field(default_factory=BackendConfig)
     mppi: MPPISettings = field(default_factory=MPPISettings)
     disturbance: DisturbanceSettings = field(default_factory=DisturbanceSettings)
@@ -313,8 +318,9 @@ class RunConfig:
     # save the episodes in flight to <run dir>/checkpoint.pt at most this often (0: never); a
     # rerun of a killed job continues from there instead of from step 0
     checkpoint_every_s: float = 120.0
-    # pack several methods into one process: each sampler x num_episodes seeds, in lockstep
+    # pack several methods into one process: each optimizer x sampler x num_episodes seeds, in lockstep
     batch_samplers: List[SamplerConfig] = field(default_factory=list)
+    batch_optimizers: List[OptimizerConfig] = field(default_factory=list)
 
 
 # settings users look for under another key: where they live
@@ -388,6 +394,29 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
         raise ConfigError(f"{key} ({cls.__name__}): {err}") from None
 
 
+def _check_optimizer(key: str, o: Any, mppi: Any) -> None:
+    """The checks of one optimizer config, `key` naming it ('optimizer', 'batch_optimizers[0]'): its
+    class is built once for the run's budget, so its own checks of its params apply, and an
+    ``mppi.*`` setting it does not read may not be moved off its default (it would change nothing)."""
+    from .optimizers import optimizer_class
+
+    try:
+        cls = optimizer_class(o._target_)
+    except ValueError as err:
+        raise ConfigError(f"{key}.{err}" if str(err).startswith("_target_") else f"{key}: {err}") from None
+    for name in ("temperature", "weighting"):
+        default = getattr(MPPIConfig, name)
+        if name not in cls.reads_settings and getattr(mppi, name) != default:
+            raise ConfigError(f"mppi.{name}={getattr(mppi, name)!r} does not apply to {key} {cls.name!r} "
+                              f"(it is MPPI's); leave it at {default!r} or set the optimizer's own {key}.params")
+    try:
+        cls.from_settings(mppi, dict(o.params or {}))
+    except TypeError as err:  # a parameter the class does not take
+        raise ConfigError(f"{key}.params={dict(o.params or {})} do not fit {cls.__name__}: {err}") from None
+    except ValueError as err:
+        raise ConfigError(f"{key} ({cls.__name__}): {err}") from None
+
+
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
     from .gait import GAITS
@@ -404,6 +433,9 @@ def validate_run_config(cfg: Any) -> None:
 
     s = cfg.sampler
     _check_sampler("sampler", s, m.horizon)
+    _check_optimizer("optimizer", cfg.optimizer, m)
+    for i, oc in enumerate(cfg.batch_optimizers):
+        _check_optimizer(f"batch_optimizers[{i}]", oc, m)
 
     b = cfg.backend
     _check(b.name in BACKENDS, f"backend.name={b.name!r}; valid: {list(BACKENDS)}")

@@ -18,9 +18,10 @@ import numpy as np
 import torch
 
 from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save_checkpoint, set_generator_states
-from .config import RunConfig, SamplerConfig, check_device_present
+from .config import MPPIConfig, OptimizerConfig, RunConfig, SamplerConfig, check_device_present
+from .controller import SamplingController
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
-from .mppi import MPPIConfig, MPPIController
+from .optimizers import build_optimizer
 from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, build_from_config, sampler_class
 from .sim.base import Plant, RolloutBackend
@@ -39,14 +40,17 @@ class EpisodeResult:
     sampler: SamplerConfig
     metrics: EpisodeMetrics
     trace: dict[str, np.ndarray] = field(repr=False)
+    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
 
 
 @dataclass(frozen=True)
 class EpisodeSpec:
-    """One episode of a batch: its seed and, optionally, its own sampler (same N and H for all)."""
+    """One episode of a batch: its seed and, optionally, its own sampler and optimizer (same budget N
+    and horizon H for all)."""
 
     seed: int
     sampler: SamplerConfig | None = None  # None: the run config's sampler
+    optimizer: OptimizerConfig | None = None  # None: the run config's optimizer
 
 
 def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> Sampler:
@@ -64,11 +68,16 @@ def _sampler_key(sc: SamplerConfig) -> tuple:
             sc.noise_correlation, sc.sigma_scale)
 
 
+def _optimizer_key(oc: OptimizerConfig) -> tuple:
+    """What makes two episodes' optimizers the same (with the same sampler they share one controller)."""
+    return oc._target_, repr(sorted((oc.params or {}).items()))
+
+
 @dataclass
 class _ControllerGroup:
-    """The episodes of a batch that share one sampler: one MPPIController over their rows."""
+    """The episodes of a batch that share one sampler and optimizer: one controller over their rows."""
 
-    controller: MPPIController
+    controller: SamplingController
     rows: torch.Tensor  # (B_g,) long indices into the batch
     generators: list[torch.Generator]
     noise_scale: float  # noise_mode's factor (1, or the basis' variance-matching one) times sigma_scale
@@ -76,13 +85,15 @@ class _ControllerGroup:
 
 def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: dict) -> list[_ControllerGroup]:
     mppi = MPPIConfig.from_settings(cfg.mppi)
-    by_sampler: dict[tuple, list[int]] = {}
+    by_method: dict[tuple, list[int]] = {}
     for b, ep in enumerate(episodes):
-        by_sampler.setdefault(_sampler_key(ep.sampler or cfg.sampler), []).append(b)
+        key = (_sampler_key(ep.sampler or cfg.sampler), _optimizer_key(ep.optimizer or cfg.optimizer))
+        by_method.setdefault(key, []).append(b)
     groups = []
-    for rows in by_sampler.values():
+    for rows in by_method.values():
         sampler = build_sampler(cfg, episodes[rows[0]].sampler)
-        controller = MPPIController(sampler, mppi, shift_steps=1.0 / cfg.task.plan_steps_per_control)
+        optimizer = build_optimizer(episodes[rows[0]].optimizer or cfg.optimizer, mppi)
+        controller = SamplingController(sampler, mppi, shift_steps=1.0 / cfg.task.plan_steps_per_control, optimizer=optimizer)
         initial = torch.tensor(np.resize(np.asarray(cfg.task.initial_nominal, dtype=np.float64), sampler.action_dim), **like)
         controller.reset(initial, len(rows))
         generators = [torch.Generator(device=like["device"]).manual_seed(int(episodes[b].seed)) for b in rows]
@@ -92,11 +103,14 @@ def _controller_groups(cfg: RunConfig, episodes: Sequence[EpisodeSpec], like: di
     return groups
 
 
-def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None = None) -> tuple[RolloutBackend, Plant]:
+def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None = None,
+                  num_samples: int | None = None) -> tuple[RolloutBackend, Plant]:
     """Planning-model rollout backend and plant for the configured backend.
 
     The plant steps `planner dt / plant dt` times per control step, carries the configured
     disturbances (model changes, pushes from per-episode streams of `seeds`, action delay).
+    num_samples: the rollouts per controller of one backend call (default mppi.num_samples; fewer
+    for optimizers that split the budget over several rounds).
     """
     planner = build_model(cfg.task.terrain, cfg.task.planner_model)
     plant_model = build_plant_model(cfg)
@@ -109,7 +123,8 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
     else:
         from .sim.mujoco_warp import WarpPlant, WarpRolloutBackend  # imported lazily: needs warp
 
-        backend = WarpRolloutBackend(planner, batch_size=batch_size, num_samples=cfg.mppi.num_samples, horizon=cfg.mppi.horizon,
+        backend = WarpRolloutBackend(planner, batch_size=batch_size, num_samples=num_samples or cfg.mppi.num_samples,
+                                     horizon=cfg.mppi.horizon,
                                      nconmax=cfg.backend.nconmax, njmax=cfg.backend.njmax)
         plant = WarpPlant(plant_model, batch_size, cfg.task.start_keyframe, substeps=substeps)
     dist = _disturbance(cfg)
@@ -210,18 +225,30 @@ class _Planner:
     stride: int  # control steps per planning step: the gait references are read that far apart
 
     def plan(self, qpos: torch.Tensor, qvel: torch.Tensor, refs: dict, active_t: torch.Tensor) -> torch.Tensor:
-        """One iteration: the task's references, N samples per controller, their rollouts' costs,
-        the update. Returns the (B, m) actions to apply."""
+        """One control step's planning: the task's references, then for each round the samples of
+        every controller that plans one (N / its iterations each), their rollouts' costs and the
+        optimizer's update, then the actions and the warm start. Returns the (B, m) actions."""
         like = self.like
         self.cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
         sigma = torch.as_tensor(refs["sigma"], **like)
-        batches = []
+        qpos, qvel = qpos.to(**like), qvel.to(**like)
+        rounds = [group.controller.iterations for group in self.groups]
+        for iteration in range(max(rounds)):
+            batches = []
+            for group, count in zip(self.groups, rounds):
+                if iteration >= count:  # this group is done: its rows keep the last round's controls
+                    continue
+                batch = group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale, iteration)
+                samples = batch.controls.shape[1]
+                self.controls[group.rows, :samples] = batch.controls
+                if samples < self.controls.shape[1]:  # a group with fewer samples a round: pad with its first
+                    self.controls[group.rows, samples:] = batch.controls[:, :1]
+                batches.append((group, batch, samples))
+            costs = self.backend.rollout_costs(qpos, qvel, self.controls, self.cost)
+            for group, batch, samples in batches:
+                group.controller.refine(batch, costs[group.rows, :samples], active_t[group.rows])
         for group in self.groups:
-            batches.append(group.controller.sample(group.generators, sigma[group.rows] * group.noise_scale))
-            self.controls[group.rows] = batches[-1].controls
-        costs = self.backend.rollout_costs(qpos.to(**like), qvel.to(**like), self.controls, self.cost)
-        for group, batch in zip(self.groups, batches):
-            self.action[group.rows] = group.controller.update(batch, costs[group.rows], active_t[group.rows])
+            self.action[group.rows] = group.controller.advance()
         return self.action
 
 
@@ -273,7 +300,8 @@ def _episode_results(cfg: RunConfig, episodes: Sequence[EpisodeSpec], loop: _Loo
             _steady(ep_trace["iter_ms"], ep_trace["timing_warmup"]), ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
         metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.control_period))
-        results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace))
+        results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace,
+                                     optimizer=episode.optimizer or cfg.optimizer))
     return results
 
 
@@ -288,8 +316,8 @@ def run_episodes(
 ) -> list[EpisodeResult]:
     """Run the episodes in lockstep (B = len(episodes)); one result (metrics + trace) each.
 
-    An int is a seed with the run config's sampler; an EpisodeSpec may bring its own sampler, so
-    one batch can compare methods (episodes sharing a sampler share one MPPIController).
+    An int is a seed with the run config's sampler and optimizer; an EpisodeSpec may bring its own,
+    so one batch can compare methods (episodes sharing both share one controller).
     backend / plant may be passed in to reuse them across calls (they are not closed then).
     progress(step, active) is called after every control step.
     checkpoint: a file to resume from if it holds this job's checkpoint (`mppi_torch.checkpoint`),
@@ -304,11 +332,12 @@ def run_episodes(
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]
     like = dict(device=device, dtype=dtype)
     owns = backend is None
-    H, m, N = cfg.mppi.horizon, len(CTRL_MIN), cfg.mppi.num_samples
+    H, m = cfg.mppi.horizon, len(CTRL_MIN)
     with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
-        if owns:
-            backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
         groups = _controller_groups(cfg, episodes, like)
+        N = max(group.controller.samples_per_iteration for group in groups)  # rollouts per controller and call
+        if owns:
+            backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes], num_samples=N)
         planner = _Planner(groups, backend, LocomotionCost(cfg.task.cost, B, H, **like), torch.empty(B, N, H, m, **like),
                            torch.empty(B, m, **like), like, cfg.task.plan_steps_per_control)
         tracker = WaypointTracker(cfg.task, B)

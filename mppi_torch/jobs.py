@@ -15,21 +15,24 @@ from omegaconf import OmegaConf
 
 from .config import RunConfig
 from .episode import EpisodeSpec
-from .labels import sampler_label
+from .labels import method_of
 from .rows import result_row
 
 
 def episode_specs(cfg: RunConfig) -> list[EpisodeSpec]:
-    """The episodes one job runs: num_episodes seeds, for each of batch_samplers (or the sampler)."""
+    """The episodes one job runs: num_episodes seeds for each of batch_optimizers (or the optimizer)
+    x batch_samplers (or the sampler)."""
     samplers = list(cfg.batch_samplers) or [cfg.sampler]
-    return [EpisodeSpec(cfg.seed + i, sampler) for sampler in samplers for i in range(cfg.num_episodes)]
+    optimizers = list(cfg.batch_optimizers) or [cfg.optimizer]
+    return [EpisodeSpec(cfg.seed + i, sampler, optimizer) for optimizer in optimizers for sampler in samplers
+            for i in range(cfg.num_episodes)]
 
 
 def failure_rows(cfg: RunConfig, error: BaseException, variant: str = "") -> list[dict]:
     """Rows recording a crashed run: success false, failure_reason 'error', the message."""
     message = f"{type(error).__name__}: {error}"
     return [
-        {**result_row(cfg, spec.sampler, spec.seed, 0, variant), "success": False, "failure_reason": "error",
+        {**result_row(cfg, spec.sampler, spec.seed, 0, variant, spec.optimizer), "success": False, "failure_reason": "error",
          "steps_to_goal": cfg.max_steps, "steps_run": 0, "error": message}
         for spec in episode_specs(cfg)
     ]
@@ -51,7 +54,7 @@ def run_job(cfg: RunConfig, output_dir: Path, variant: str = "") -> list[dict]:
 
     specs = episode_specs(cfg)
     write_text(output_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.structured(cfg)))
-    label = sampler_label(cfg.sampler) if len(specs) == 1 else f"{len(specs)} episodes"
+    label = method_of(cfg.sampler, cfg.optimizer) if len(specs) == 1 else f"{len(specs)} episodes"
     bar = tqdm(total=cfg.max_steps, desc=f"{cfg.task.name} {label}", unit="step", disable=not cfg.progress)
 
     first_call = True
@@ -72,9 +75,11 @@ def run_job(cfg: RunConfig, output_dir: Path, variant: str = "") -> list[dict]:
         bar.close()
     rows = []
     for result in results:
-        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant), **result.metrics.as_dict()})
+        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant, result.optimizer),
+                     **result.metrics.as_dict()})
         if cfg.save_trace:
-            name = f"trace_{sampler_label(result.sampler)}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
+            method = method_of(result.sampler, result.optimizer).replace(" / ", "_")
+            name = f"trace_{method}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
             write_npz(output_dir / name, result.trace)
     write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False))
     write_json(output_dir / "results.json", rows)

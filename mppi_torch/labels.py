@@ -84,3 +84,19 @@ def sampler_label(sampler) -> str:
     if sampler.sigma_scale != 1:
         qualifiers.append(qualifier("sigma_scale", sampler.sigma_scale))
     return method_label(name, qualifiers)
+
+
+def optimizer_label(optimizer) -> str:
+    """The name an `OptimizerConfig` adds to a method label ('CEM'), or '' for one that adds none
+    (MPPI, the paper's: its rows keep the sampler's label)."""
+    from .optimizers import optimizer_class
+
+    return optimizer_class(optimizer._target_).label_for(**dict(optimizer.params or {}))
+
+
+def method_of(sampler, optimizer=None) -> str:
+    """The method name of a sampler under an optimizer: 'CEM / CubicSpline-k4', or the sampler's
+    label alone under MPPI (or no optimizer)."""
+    name = sampler_label(sampler)
+    prefix = optimizer_label(optimizer) if optimizer is not None else ""
+    return f"{prefix} / {name}" if prefix else name

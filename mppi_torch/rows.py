@@ -15,11 +15,11 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Sequence
 
 from .config import BOOKKEEPING_KEYS, DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig, contact_solref_label
-from .labels import qualifier, sampler_label, with_qualifiers
+from .labels import method_of, qualifier, with_qualifiers
 from .versions import VERSION_COLUMNS, installed_versions
 
 if TYPE_CHECKING:
-    from .config import RunConfig
+    from .config import OptimizerConfig, RunConfig
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,11 @@ COLUMNS: tuple[Column, ...] = (
     Column("method", "str", config_keys=("method", "sampler", "batch_samplers"), identity=True, always=True),
     Column("variant", "str", always=True),
     Column("sampler", "str", config_keys=("sampler._target_",), always=True),
+    # the update rule (conf/optimizer/); rows before it existed ran MPPI
+    Column("optimizer", "str", "mppi", config_keys=("optimizer", "optimizer._target_", "batch_optimizers"), identity=True,
+           always=True),
+    # sample-and-update rounds per control step, and the samples of each: N = iterations x samples
+    Column("iterations", "int", 1, config_keys=("optimizer.params.iterations",)),
     Column("num_knots", "int", config_keys=("sampler.num_knots",), always=True),
     _setting("seed", "int", "seed", always=True),
     Column("backend", "str", config_keys=("backend", "backend.name", "backend.device"), identity=True, always=True),
@@ -134,12 +139,17 @@ def variant_label(overrides: Sequence[str], ignore: Sequence[str] = DIRNAME_EXCL
     return ",".join(sorted(kept))
 
 
-def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size: int, variant: str = "") -> dict:
-    """The identifying columns of one episode's row (variant: see variant_label; no column when empty)."""
+def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size: int, variant: str = "",
+               optimizer: "OptimizerConfig | None" = None) -> dict:
+    """The identifying columns of one episode's row (variant: see variant_label; no column when empty).
+    optimizer: the episode's (default: the run config's)."""
+    from .optimizers import build_optimizer
     from .samplers import sampler_class
 
+    optimizer = optimizer or cfg.optimizer
+    update_rule = build_optimizer(optimizer, cfg.mppi)
     per_step = sampler_class(sampler._target_).one_knot_per_step
-    method = sampler_label(sampler)
+    method = method_of(sampler, optimizer)
     if cfg.planner_preset != "task":  # a cheaper planning model is part of the method
         method = with_qualifiers(method, [qualifier("planner", cfg.planner_preset)])
     return {
@@ -147,6 +157,8 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
         "method": f"{method} [{variant}]" if variant else method,
         **({"variant": variant} if variant else {}),
         "sampler": sampler_class(sampler._target_).name,
+        "optimizer": update_rule.name,
+        "iterations": update_rule.iterations(first=False),
         "num_knots": cfg.mppi.horizon if per_step else sampler.num_knots,
         "seed": seed,
         "backend": cfg.backend.name,

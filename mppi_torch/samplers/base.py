@@ -221,6 +221,7 @@ class Sampler(nn.Module, metaclass=abc.ABCMeta):
         num_samples: int,
         generator: torch.Generator | Sequence[torch.Generator] | None = None,
         sigma: torch.Tensor | None = None,
+        noise: torch.Tensor | None = None,
     ) -> SampleBatch:
         """Perturb nominal knots and map them to clipped trajectories.
 
@@ -230,13 +231,16 @@ class Sampler(nn.Module, metaclass=abc.ABCMeta):
             would wait for the GPU every call); a negative scale draws the same Gaussian noise.
         generator: a ``torch.Generator`` on the nominal's device, or one per controller (B of
             them); seeds the noise explicitly.
+        noise: optional (B, N, K, m) knot noise drawn elsewhere (an optimizer that shapes the
+            sampling distribution, `mppi_torch.optimizers`); generator and sigma are then unused.
         Returns controls (B, N, H, m), knots and noise (B, N, K, m).
         """
         if nominal_knots.ndim != 3 or nominal_knots.shape[1:] != (self.num_knots, self.action_dim):
             raise ValueError(
                 f"nominal knots must have shape (B, {self.num_knots}, {self.action_dim}), got {tuple(nominal_knots.shape)}"
             )
-        noise = self.draw_noise(nominal_knots, num_samples, generator, sigma)
+        if noise is None:
+            noise = self.draw_noise(nominal_knots, num_samples, generator, sigma)
         knots = nominal_knots.unsqueeze(1) + noise
         controls = self.clip(self.interpolate(knots))
         return SampleBatch(controls=controls, knots=knots, noise=noise)
@@ -247,6 +251,7 @@ class Sampler(nn.Module, metaclass=abc.ABCMeta):
         num_samples: int,
         generator: torch.Generator | Sequence[torch.Generator] | None = None,
         sigma: torch.Tensor | None = None,
+        noise: torch.Tensor | None = None,
     ) -> SampleBatch:
         """Add the interpolated knot noise to a trajectory itself: (B, H, m) -> controls (B, N, H, m).
 
@@ -255,14 +260,15 @@ class Sampler(nn.Module, metaclass=abc.ABCMeta):
         off the trajectory plus that noise: the same for Normal, and for the interpolating bases
         wherever the trajectory is their interpolant, but for Bezier (whose curve misses its inner
         control points) a smoothed, shrunk copy of the trajectory (MPPIConfig.sample_around).
-        ``knots`` are knots_of(trajectory) + noise, ``noise`` is (B, N, K, m); sigma and generator
-        as for `sample`.
+        ``knots`` are knots_of(trajectory) + noise, ``noise`` is (B, N, K, m); sigma, generator and
+        noise as for `sample`.
         """
         if trajectory.ndim != 3 or trajectory.shape[1:] != (self.horizon, self.action_dim):
             raise ValueError(
                 f"the trajectory must have shape (B, {self.horizon}, {self.action_dim}), got {tuple(trajectory.shape)}"
             )
-        noise = self.draw_noise(trajectory, num_samples, generator, sigma)
+        if noise is None:
+            noise = self.draw_noise(trajectory, num_samples, generator, sigma)
         controls = self.clip(trajectory.unsqueeze(1) + self.interpolate(noise))
         return SampleBatch(controls=controls, knots=self.knots_of(trajectory).unsqueeze(1) + noise, noise=noise)
 
@@ -275,29 +281,44 @@ class Sampler(nn.Module, metaclass=abc.ABCMeta):
     ) -> torch.Tensor:
         """The scaled (and, with noise_correlation, correlated) knot noise (B, N, K, m) for the B rows
         of like_tensor (B, ...), on its device and dtype."""
+        scale = self.noise_scale(like_tensor, sigma)
+        eps = self.unit_noise(like_tensor, num_samples, generator)
+        if self.noise_correlation > 0:
+            eps = torch.einsum("kj,...jm->...km", self.noise_factor.to(eps.dtype), eps)
+        if self.hold_first_knot:  # what noise_factor's zero row 0 gives, without a (K, K) matmul
+            eps[..., 0, :] = 0.0
+        return eps * scale
+
+    def noise_scale(self, like_tensor: torch.Tensor, sigma: torch.Tensor | None) -> torch.Tensor:
+        """The per-joint noise scale, (m,) or (B, 1, 1, m) for (B, m) sigma, on like_tensor's device
+        and dtype: ``sigma`` if given (checked as `draw_noise` says), else the module's."""
         batch = like_tensor.shape[0]
-        if num_samples < 1:
-            raise ValueError(f"num_samples must be >= 1, got {num_samples}")
         scale = self.sigma if sigma is None else torch.as_tensor(sigma)
         if scale.shape not in ((self.action_dim,), (batch, self.action_dim)):
             raise ValueError(f"sigma must be (m,) = ({self.action_dim},) or (B, m) = ({batch}, {self.action_dim}); "
                              f"got {tuple(scale.shape)}")
         scale = scale.to(device=like_tensor.device, dtype=like_tensor.dtype)
-        scale = scale.reshape(-1, 1, 1, self.action_dim) if scale.ndim == 2 else scale
+        return scale.reshape(-1, 1, 1, self.action_dim) if scale.ndim == 2 else scale
+
+    def unit_noise(
+        self,
+        like_tensor: torch.Tensor,
+        num_samples: int,
+        generator: torch.Generator | Sequence[torch.Generator] | None,
+    ) -> torch.Tensor:
+        """Independent standard normal knot noise (B, N, K, m) for the B rows of like_tensor, on its
+        device and dtype: what `draw_noise` correlates and scales, drawn from the same streams."""
+        batch = like_tensor.shape[0]
+        if num_samples < 1:
+            raise ValueError(f"num_samples must be >= 1, got {num_samples}")
         shape = (num_samples, self.num_knots, self.action_dim)
         like = dict(device=like_tensor.device, dtype=like_tensor.dtype)
         if isinstance(generator, (list, tuple)):
             # one stream per controller, so a batched episode draws exactly what it would alone
             if len(generator) != batch:
                 raise ValueError(f"got {len(generator)} generators for B={batch} controllers")
-            eps = torch.stack([torch.randn(shape, generator=g, **like) for g in generator])
-        else:
-            eps = torch.randn((batch,) + shape, generator=generator, **like)
-        if self.noise_correlation > 0:
-            eps = torch.einsum("kj,...jm->...km", self.noise_factor.to(eps.dtype), eps)
-        if self.hold_first_knot:  # what noise_factor's zero row 0 gives, without a (K, K) matmul
-            eps[..., 0, :] = 0.0
-        return eps * scale
+            return torch.stack([torch.randn(shape, generator=g, **like) for g in generator])
+        return torch.randn((batch,) + shape, generator=generator, **like)
 
     def forward(self, *args, **kwargs) -> SampleBatch:
         """Calling the module is ``sample`` (a subclass's too): ``sampler(nominal_knots, N)``."""

@@ -1,0 +1,154 @@
+"""The optimizer base class: the update rule of a sampling-based controller, ``ask`` then ``tell``.
+
+An optimizer decides two things and nothing else: the distribution the next samples are drawn from
+(``draw_noise``: the knot noise around the nominal) and how their costs move the nominal
+(``update``), with whatever state it keeps between the two and across control steps (a spread per
+knot, a covariance). Everything the samples go through on their way -- knot- or trajectory-space
+nominals, actions already sent under a delay, the warm-start shift, clipping -- is the shell's,
+`mppi_torch.controller.SamplingController`, the same for every optimizer.
+
+Shapes: B controllers, N samples, H horizon steps, K knots, m action dimensions.
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Any, ClassVar, Mapping, Sequence
+
+import torch
+
+from ..samplers import SampleBatch, Sampler
+
+# config name -> optimizer class, filled by Optimizer.__init_subclass__
+_REGISTRY: dict[str, type] = {}
+
+
+def _register(cls: type) -> None:
+    """Register an optimizer class by its name; a second class may not take a name already taken
+    (the same class defined again, as a reloaded module does, replaces its old self)."""
+    known = _REGISTRY.get(cls.name)
+    if known is not None and f"{known.__module__}.{known.__qualname__}" != f"{cls.__module__}.{cls.__qualname__}":
+        raise ValueError(f"optimizer name {cls.name!r} of {cls.__module__}.{cls.__qualname__} is taken by "
+                         f"{known.__module__}.{known.__qualname__}; give the class another name")
+    _REGISTRY[cls.name] = cls
+
+
+def registered_optimizers() -> dict[str, type]:
+    """The optimizer classes defined so far by config name (the built-in ones once
+    `mppi_torch.optimizers` is imported; a plug-in's once its module is)."""
+    return dict(_REGISTRY)
+
+
+class Optimizer(abc.ABC):
+    """Base class of an update rule; a leaf class declares what differs (see `mppi_torch.optimizers`):
+
+    - ``name``: its config name, recorded in the result rows' ``optimizer`` column;
+    - ``label``: its name in method labels, ``"CEM"`` giving ``"CEM / CubicSpline-k4"`` (MPPI, the
+      paper's and the default, has none: its rows keep the sampler's label);
+    - ``update(nominal, values, batch, costs, active)``: the new nominal from one iteration's samples;
+    - optionally ``draw_noise`` (default: the sampler's own noise), ``iterations`` (default 1 per
+      control step), ``includes_nominal`` (sample 0 is the unperturbed nominal), ``reset`` and
+      ``state_dict`` / ``load_state_dict`` for state kept across control steps, and
+      ``reads_settings``: the run's ``mppi.*`` settings it reads besides ``num_samples``.
+
+    An optimizer is built as ``cls(num_samples=N, **params)``: N is the budget, rollouts per
+    control step, split evenly over the iterations of a step (`samples_per_iteration`), and
+    ``params`` are its own keyword arguments (a config's ``optimizer.params``). Defining a subclass
+    with a ``name`` registers it for `make_optimizer`.
+    """
+
+    name: ClassVar[str] = ""
+    label: ClassVar[str] = ""
+    # sample 0 of every iteration is the nominal itself, so the update can keep it (predictive sampling)
+    includes_nominal: ClassVar[bool] = False
+    # the run's mppi.* settings (besides num_samples) this optimizer reads: a setting that it does not
+    # read, set away from its default, is a configuration error (it would change nothing)
+    reads_settings: ClassVar[tuple[str, ...]] = ()
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.name:
+            _register(cls)
+
+    def __init__(self, num_samples: int) -> None:
+        from ..samplers.bases import is_integer
+
+        if not is_integer(num_samples) or num_samples < 1:
+            raise ValueError(f"num_samples N={num_samples} must be an integer >= 1 (rollouts per control step)")
+        self.num_samples = int(num_samples)
+        if self.num_samples % self.iterations(first=False):
+            raise ValueError(f"num_samples N={self.num_samples} must be a multiple of {type(self).__name__}'s "
+                             f"{self.iterations(first=False)} iterations per control step: the budget is split evenly")
+        if self.includes_nominal and self.samples_per_iteration < 2:
+            raise ValueError(f"{type(self).__name__} keeps the nominal as sample 0 and needs at least one more: "
+                             f"{self.samples_per_iteration} sample(s) per iteration from N={self.num_samples}")
+
+    @classmethod
+    def from_settings(cls, settings: Any, params: Mapping[str, Any] | None = None) -> "Optimizer":
+        """The optimizer for a run's ``mppi`` settings (MPPIConfig or MPPISettings) and its own params.
+        A leaf class that reads settings besides ``num_samples`` (``reads_settings``) overrides this."""
+        return cls(num_samples=settings.num_samples, **dict(params or {}))
+
+    def iterations(self, first: bool) -> int:
+        """Sample-and-update rounds per control step; ``first``: the episode's first control step."""
+        return 1
+
+    @property
+    def samples_per_iteration(self) -> int:
+        """Samples per round: the budget N split evenly over the steady iterations of a control step."""
+        return self.num_samples // self.iterations(first=False)
+
+    def reset(self, sampler: Sampler, batch_size: int, like: torch.Tensor) -> None:
+        """Start a new episode batch of B controllers whose noise `sampler` shapes; ``like`` gives the
+        device and dtype of the nominal. Optimizers with state (re)build it here."""
+
+    def draw_noise(
+        self,
+        sampler: Sampler,
+        like: torch.Tensor,
+        num_samples: int,
+        generator: torch.Generator | Sequence[torch.Generator] | None,
+        sigma: torch.Tensor | None,
+        iteration: int,
+    ) -> torch.Tensor:
+        """The knot noise (B, N, K, m) of one iteration's N samples (``ask``); iteration counts the
+        rounds of this control step from 0. Default: the sampler's own, sigma * eps."""
+        return sampler.draw_noise(like, num_samples, generator, sigma)
+
+    @abc.abstractmethod
+    def update(
+        self, nominal: torch.Tensor, values: torch.Tensor, batch: SampleBatch, costs: torch.Tensor,
+        active: torch.Tensor | None,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The new nominal from one iteration's costs (``tell``).
+
+        nominal: the shell's nominal, (B, H, m) trajectory or (B, K, m) knots; values: each sample in
+        the same space, (B, N, H, m) clipped controls or (B, N, K, m) knots; batch: the samples
+        (their ``noise`` as drawn by `draw_noise`); costs: (B, N), non-finite for a diverged
+        rollout; active: optional (B,) bool, the controllers still running (state of the others is
+        to be left as it is). Returns the proposed nominal (shaped as ``nominal``) and a (B,) bool,
+        which rows' proposal is valid (a row with no finite cost keeps its nominal).
+        """
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The state carried across control steps (for checkpoints); none by default."""
+        return {}
+
+    def load_state_dict(self, state: Mapping[str, torch.Tensor]) -> None:
+        """Continue from `state_dict()`'s output (after `reset` with the same batch size)."""
+        for key, value in state.items():
+            current = getattr(self, key)
+            if tuple(value.shape) != tuple(current.shape):
+                raise ValueError(f"{type(self).__name__} state {key!r} has shape {tuple(value.shape)}, "
+                                 f"expected {tuple(current.shape)}")
+            setattr(self, key, value.to(device=current.device, dtype=current.dtype))
+
+    @classmethod
+    def label_for(cls, **params: Any) -> str:
+        """The optimizer's name in method labels ('' for none)."""
+        return cls.label.format(**params) if cls.label else ""
+
+
+def masked(active: torch.Tensor | None, valid: torch.Tensor) -> torch.Tensor:
+    """(B,) bool: the rows whose state an update may change, valid and (if given) active."""
+    return valid if active is None else valid & active
