@@ -113,8 +113,9 @@ class AdaptiveCovariance(Optimizer):
         best, valid = elite_rows(costs, self.mu)
         weights = recombination_weights(self.mu, costs)
         proposal, _ = weighted_update(nominal, gather_samples(values, best), weights.expand(len(costs), -1))
-        scale = self._scale.squeeze(1) if self._scale.ndim == 4 else self._scale
-        steps = gather_samples(batch.noise, best) / torch.where(scale > 0, scale, torch.ones_like(scale)).unsqueeze(1)
+        # the steps in units of the task's sigma ((m,) or (B, 1, 1, m), broadcast over (B, mu, K, m))
+        scale = torch.where(self._scale > 0, self._scale, torch.ones_like(self._scale))
+        steps = gather_samples(batch.noise, best) / scale
         B, E, K, m = steps.shape
         if self.covariance == "per_joint":
             y = steps.permute(0, 3, 2, 1)  # (B, m, K, E)
