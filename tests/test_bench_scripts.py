@@ -34,10 +34,18 @@ def test_streams_bench_on_warps_cpu_device():
 def test_samplers_bench_covers_the_paper_methods():
     result = bench_json("bench_samplers.py", "--samples", "4", "--horizon", "12", "--repeats", "2")
     assert [p["method"] for p in result["points"]] == ["Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4",
-                                                        "LinearInterp-w10"]
+                                                        "LinearInterp-w10", "ZOH-k4"]
     # separate medians of a few repeats: no order between them is asserted (CI once saw sample+update
     # come out below sample alone on a loaded machine), only that both were measured
     assert all(p["sample_update_ms"] > 0 and p["sample_ms"] > 0 for p in result["points"])
+
+
+def test_samplers_bench_times_every_optimizers_control_step():
+    result = bench_json("bench_samplers.py", "--samples", "12", "--horizon", "12", "--repeats", "2",
+                        "--optimizers", "mppi,predictive,cem,dial,adaptive_cov")
+    assert {(p["optimizer"], p["iterations"]) for p in result["points"]} == {
+        ("mppi", 1), ("predictive", 1), ("cem", 1), ("dial", 2), ("adaptive_cov", 1)}
+    assert len(result["points"]) == 5 * 6 and all(p["sample_update_ms"] > 0 for p in result["points"])
 
 
 def test_samplers_bench_without_cuda_says_so():
