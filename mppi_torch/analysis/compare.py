@@ -9,7 +9,7 @@ two-sided Fisher exact p-value of its 2x2 table against the best method's.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 from .tables import METHOD_ORDER, TASK_ORDER, _as_bool, ordered, wilson_interval
 
@@ -134,3 +134,52 @@ def parse_pool(spec: str) -> dict[str, list[str]]:
     if not sep or not column.strip() or not values.strip():
         raise ValueError(f"--pool {spec!r}: expected COLUMN=V1,V2,... (e.g. push_impulse=16,24,32)")
     return {column.strip(): [v.strip() for v in values.split(",") if v.strip()]}
+
+
+def cells_against_baseline(df: "pd.DataFrame", summary: "pd.DataFrame", column: str, baseline: str,
+                           base_of: Callable[[str], str]) -> list[dict]:
+    """Every (task, base method, ``column`` value) cell beside the same base method's ``baseline`` cell.
+
+    A planner preset beside the faithful planner, an optimizer beside MPPI: the rows' ``column``
+    names the variant, and ``base_of(label)`` strips what the variant adds to a method label. Each
+    dict holds task, method (the base), the column's value, label, successes, n, success_pct,
+    success_ci_low/high (Wilson 95 %, percent), ``p_vs_baseline`` (two-sided Fisher exact against the
+    baseline cell; NaN on the baseline row and where the method has no baseline episodes),
+    steps_success_mean/std, steps_capped_mean, action_rate_mean, ms_mean (from ``summary``, by label)
+    and jerk_rms_mean (the cell's episodes; NaN where the rows lack it). A cell whose episodes carry
+    several labels (another setting varies in it too) is refused.
+    """
+    import numpy as np
+
+    by_label = summary.set_index(["task", "method"])
+    cells = df.assign(base=[base_of(m) for m in df["method"]])
+    rows = []
+    for task in ordered(cells["task"], TASK_ORDER):
+        dt = cells[cells["task"] == task]
+        for method in ordered(dt["base"], METHOD_ORDER):
+            dm = dt[dt["base"] == method]
+            reference = _as_bool(dm[dm[column] == baseline]["success"])
+            for value in [baseline] + sorted(set(dm[column]) - {baseline}):
+                dv = dm[dm[column] == value]
+                if dv.empty:
+                    continue
+                labels = sorted(set(dv["method"]))
+                if len(labels) > 1:
+                    raise ValueError(f"{task}, {method}, {column}={value}: one cell holds several settings "
+                                     f"{labels}; report them apart")
+                success = _as_bool(dv["success"])
+                k, n = int(success.sum()), len(success)
+                low, high = wilson_interval(k, n)
+                s = by_label.loc[(task, labels[0])]
+                p = (fisher_exact_p(k, n, int(reference.sum()), len(reference))
+                     if value != baseline and len(reference) else math.nan)
+                jerk = dv["jerk_rms"].astype(float).to_numpy() if "jerk_rms" in dv else np.array([])
+                rows.append({
+                    "task": task, "method": method, column: value, "label": labels[0], "successes": k, "n": n,
+                    "success_pct": 100.0 * k / n, "success_ci_low": 100.0 * low, "success_ci_high": 100.0 * high,
+                    "p_vs_baseline": p, "steps_success_mean": s["steps_success_mean"],
+                    "steps_success_std": s["steps_success_std"], "steps_capped_mean": s["steps_capped_mean"],
+                    "action_rate_mean": s["action_rate_mean"], "ms_mean": s["ms_mean"],
+                    "jerk_rms_mean": float(np.nanmean(jerk)) if np.isfinite(jerk).any() else math.nan,
+                })
+    return rows

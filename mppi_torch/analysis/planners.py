@@ -19,8 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..labels import without_qualifier
 from .axes import bench_points
-from .compare import fisher_exact_p, format_p
-from .tables import METHOD_ORDER, TASK_ORDER, _as_bool, ordered, wilson_interval
+from .compare import cells_against_baseline, format_p
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -72,37 +71,10 @@ def compare_planners(df: "pd.DataFrame", summary: "pd.DataFrame",
 
     if "planner" not in df.columns:
         raise ValueError("the results have no 'planner' column: they compare no planning models")
-    by_label = summary.set_index(["task", "method"])
-    cells = df.assign(base=[base_method(m) for m in df["method"]])
-    rows = []
-    for task in ordered(cells["task"], TASK_ORDER):
-        dt = cells[cells["task"] == task]
-        for method in ordered(dt["base"], METHOD_ORDER):
-            dm = dt[dt["base"] == method]
-            faithful = _as_bool(dm[dm["planner"] == FAITHFUL]["success"])
-            for planner in [FAITHFUL] + sorted(set(dm["planner"]) - {FAITHFUL}):
-                dp = dm[dm["planner"] == planner]
-                if dp.empty:
-                    continue
-                labels = sorted(set(dp["method"]))
-                if len(labels) > 1:
-                    raise ValueError(f"{task}, {method}, planner={planner}: one cell holds several settings "
-                                     f"{labels}; report them apart")
-                label = labels[0]
-                success = _as_bool(dp["success"])
-                k, n = int(success.sum()), len(success)
-                low, high = wilson_interval(k, n)
-                s = by_label.loc[(task, label)]
-                p = (fisher_exact_p(k, n, int(faithful.sum()), len(faithful))
-                     if planner != FAITHFUL and len(faithful) else math.nan)
-                rows.append({
-                    "task": task, "method": method, "planner": planner, "label": label, "successes": k, "n": n,
-                    "success_pct": 100.0 * k / n, "success_ci_low": 100.0 * low, "success_ci_high": 100.0 * high,
-                    "p_vs_faithful": p, "steps_success_mean": s["steps_success_mean"],
-                    "steps_success_std": s["steps_success_std"], "steps_capped_mean": s["steps_capped_mean"],
-                    "action_rate_mean": s["action_rate_mean"], "ms_mean": s["ms_mean"],
-                    "bench_ms": (timing or {}).get((task, planner), math.nan),
-                })
+    rows = cells_against_baseline(df, summary, "planner", FAITHFUL, base_method)
+    for row in rows:
+        row["p_vs_faithful"] = row.pop("p_vs_baseline")
+        row["bench_ms"] = (timing or {}).get((row["task"], row["planner"]), math.nan)
     return pd.DataFrame(rows, columns=list(PLANNER_COLUMNS))
 
 

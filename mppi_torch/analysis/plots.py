@@ -238,3 +238,33 @@ def write_plots(summary: "pd.DataFrame", out_dir: str | os.PathLike,
         "steps": steps_bar(summary, out_dir, formats=formats),
         "success": success_bar(summary, out_dir, formats=formats),
     }
+
+
+def _draw_optimizer_ranking(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    """Success (Wilson CI) of each sampler, one marker series per optimizer, samplers in the paper's order."""
+    from matplotlib import colormaps
+
+    samplers = ordered(rows["method"], METHOD_ORDER)
+    optimizers = list(dict.fromkeys(rows["optimizer"]))
+    cmap = colormaps["tab10"]
+    fig, ax = _new_figure(max(6.0, 1.1 * len(samplers) + 2.0), 3.8)
+    width = 0.8 / max(1, len(optimizers))
+    for i, optimizer in enumerate(optimizers):
+        cells = rows[rows["optimizer"] == optimizer].set_index("method").reindex(samplers)
+        x = np.arange(len(samplers)) - 0.4 + width * (i + 0.5)
+        mean = cells["success_pct"].to_numpy(dtype=float)
+        err = _ci_err(mean, cells["success_ci_low"].to_numpy(dtype=float), cells["success_ci_high"].to_numpy(dtype=float))
+        ax.errorbar(x, mean, yerr=err, fmt="o", ms=5, capsize=2, color=cmap(i % 10), label=optimizer)
+    ax.set_xticks(np.arange(len(samplers)), [shown_method(s) for s in samplers], rotation=20, ha="right")
+    ax.set_ylim(-5.0, 105.0)
+    ax.set_ylabel("Success rate (%)")
+    ax.set_title(f"{task}: sampler ranking per optimizer, 95% Wilson CI")
+    ax.legend(title="optimizer", fontsize=7, title_fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return fig
+
+
+def optimizer_ranking_plot(table: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+                           formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Per task, every sampler's success under every optimizer (`analysis.optimizers.compare_optimizers`'s
+    table): whether the samplers keep their order from one update rule to the next."""
+    return _per_task(_draw_optimizer_ranking, "optimizers", table, out_dir, task, formats)

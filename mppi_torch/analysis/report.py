@@ -96,6 +96,8 @@ def write_report(
     paths.update(write_plots(summary, out))
     if "planner" in df.columns and df["planner"].nunique() > 1:  # planning models compared
         paths.update(_write_planners(df, summary, out, timing=timing))
+    if "optimizer" in df.columns and df["optimizer"].nunique() > 1:  # update rules compared
+        paths.update(_write_optimizers(df, summary, out))
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     if pooled:
         paths.update(_write_pooled(pooled, out))
@@ -148,6 +150,30 @@ def _write_planners(df, summary, out: Path, *, timing=None) -> dict[str, Path | 
         "planners": write_text(out / "planners.md", head + "\n\n".join(sections) + "\n"),
         "planners_csv": write_csv(table, out / "planners.csv"),
         "pareto": pareto_plot(pareto_summary(summary, table) if times else summary, out, x_label=label),
+    }
+
+
+def _write_optimizers(df, summary, out: Path) -> dict[str, Path | list[Path]]:
+    """optimizers.md / optimizers.csv (each optimizer against MPPI with the same sampler, the samplers'
+    ranks, each task's best pair) and a sampler-ranking figure per task."""
+    from ..io import write_text
+    from .optimizers import best_pairs, compare_optimizers, format_best_pairs, format_optimizer_table
+    from .plots import optimizer_ranking_plot
+    from .tables import TASK_ORDER, ordered
+
+    table = compare_optimizers(df, summary)
+    best = best_pairs(table)
+    sections = [f"## {task}\n\n{format_optimizer_table(table, task)}" for task in ordered(table["task"], TASK_ORDER)]
+    head = ("# Optimizers against MPPI with the same sampler\n\np: two-sided Fisher exact test of a cell's "
+            "successes against the same sampler's under `optimizer=mppi`; rank: the sampler's place among the "
+            "samplers under that optimizer (success, then steps to goal with failures at the cap); steps: mean ± std "
+            "over successes; ms per iteration: the episodes' own mean (their machines and load).\n\n"
+            f"## Best pair per task\n\n{format_best_pairs(best)}\n\n")
+    return {
+        "optimizers": write_text(out / "optimizers.md", head + "\n\n".join(sections) + "\n"),
+        "optimizers_csv": write_csv(table, out / "optimizers.csv"),
+        "best_pairs_csv": write_csv(best, out / "best_pairs.csv"),
+        "optimizer_ranking": optimizer_ranking_plot(table, out),
     }
 
 

@@ -55,7 +55,7 @@ if TYPE_CHECKING:  # pandas is imported lazily so importing the package stays ch
     import pandas as pd
 
 # The paper's row order; methods not listed follow, sorted by name.
-METHOD_ORDER: tuple[str, ...] = ("Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4", "LinearInterp-w10")
+METHOD_ORDER: tuple[str, ...] = ("Normal", "CubicSpline-k4", "CubicSpline-k8", "Bezier-cp4", "LinearInterp-w10", "ZOH-k4")
 # The paper's task order (Sections V-A..C); other tasks follow, sorted.
 TASK_ORDER: tuple[str, ...] = ("walk_straight", "stairs", "big_box")
 TASK_TITLES: dict[str, str] = {

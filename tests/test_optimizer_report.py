@@ -1,0 +1,70 @@
+"""A sweep over optimizers reaches the report: each optimizer beside MPPI with the same sampler,
+the samplers' ranks per optimizer, each task's best pair, and the ranking figure."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from mppi_torch.analysis.optimizers import best_pairs, compare_optimizers, sampler_of, sampler_ranks
+from mppi_torch.analysis.report import write_report
+from mppi_torch.analysis.tables import load_runs, summarize
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("optimizers") / "sweep"
+    run = subprocess.run(
+        [sys.executable, "-m", "mppi_torch.app", "-m", "optimizer=mppi,cem,dial", "method=cubic_k4,zoh_k4",
+         "seed=0,1", "max_steps=6", "mppi.num_samples=10", "mppi.horizon=10", "backend.nthread=1", "progress=false",
+         "save_trace=false", f"hydra.sweep.dir={out}"],
+        capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stderr
+    return out
+
+
+def test_rows_of_an_optimizer_sweep_name_their_update_rule(sweep):
+    rows = [json.loads(p.read_text())[0] for p in sorted(sweep.glob("*/results.json"))]
+    assert sorted({(r["optimizer"], r["method"], r["iterations"]) for r in rows}) == [
+        ("cem", "CEM / CubicSpline-k4", 1), ("cem", "CEM / ZOH-k4", 1), ("dial", "DIAL / CubicSpline-k4", 2),
+        ("dial", "DIAL / ZOH-k4", 2), ("mppi", "CubicSpline-k4", 1), ("mppi", "ZOH-k4", 1)]
+
+
+def test_the_report_compares_each_optimizer_with_mppi_on_the_same_sampler(sweep, tmp_path):
+    paths = write_report(sweep, tmp_path / "report", n_boot=50)
+    table = pd.read_csv(paths["optimizers_csv"])
+    assert set(zip(table["method"], table["optimizer"])) == {
+        (s, o) for s in ("CubicSpline-k4", "ZOH-k4") for o in ("mppi", "cem", "dial")}
+    assert table[table["optimizer"] == "mppi"]["p_vs_mppi"].isna().all()
+    assert table[table["optimizer"] != "mppi"]["p_vs_mppi"].between(0, 1).all()
+    assert (table["n"] == 2).all() and set(table["rank"]) <= {1, 2}
+    text = paths["optimizers"].read_text()
+    assert "## Best pair per task" in text and "MPPI + CubicSpline-k4" in text and "| ZOH-k4 | dial |" in text
+    assert [p.name for p in paths["optimizer_ranking"]] == ["walk_straight_optimizers.png", "walk_straight_optimizers.svg"]
+
+
+def test_ranks_and_the_best_pair_follow_success_then_steps():
+    table = pd.DataFrame({
+        "task": ["stairs"] * 4, "optimizer": ["mppi", "mppi", "cem", "cem"],
+        "method": ["CubicSpline-k4", "Normal", "CubicSpline-k4", "Normal"],
+        "label": ["CubicSpline-k4", "Normal", "CEM / CubicSpline-k4", "CEM / Normal"],
+        "successes": [8, 0, 10, 10], "n": [10] * 4, "success_pct": [80.0, 0.0, 100.0, 100.0],
+        "success_ci_low": [49.0, 0.0, 72.0, 72.0], "success_ci_high": [94.0, 28.0, 100.0, 100.0],
+        "steps_capped_mean": [900.0, 4000.0, 700.0, 650.0]})
+    assert sampler_ranks(table).tolist() == [1, 2, 2, 1]
+    (best,) = best_pairs(table).to_dict("records")
+    assert best["label"] == "CEM / Normal" and best["reference_successes"] == 8
+    assert not best["beats_reference"]  # 10/10 against 8/10 is no significant difference (p = 0.47)
+    assert sampler_of("CEM / CubicSpline-k4 (planner=impratio10)") == "CubicSpline-k4 (planner=impratio10)"
+
+
+def test_a_sweep_without_optimizers_has_no_optimizer_table(tmp_path):
+    from pathlib import Path
+
+    committed = Path(__file__).resolve().parent.parent / "docs" / "results" / "paper_grid_cpu" / "sweep"
+    df = load_runs(committed)
+    assert set(df["optimizer"]) == {"mppi"}  # rows from before the column ran MPPI
+    with pytest.raises(ValueError, match="no 'optimizer' column"):
+        compare_optimizers(df.drop(columns=["optimizer"]), summarize(df, n_boot=20))
