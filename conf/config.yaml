@@ -9,6 +9,7 @@ defaults:
   - optimizer: mppi            # the update rule (conf/optimizer/): mppi, predictive, cem, dial, adaptive_cov
   - backend: cpu
   - planner: task             # planning-model preset (conf/planner/): task = the task's own physics
+  - latency: null             # e.g. latency=h100: the closed loop pays that machine's planning time (conf/latency/)
   - _self_
   - method: null               # e.g. method=cubic_k8: the paper's named methods
   - experiment: null           # e.g. experiment=paper: a whole study

@@ -297,6 +297,19 @@ class DisturbanceSettings:
 
 
 @dataclass
+class RealtimeSettings:
+    """Whether the closed loop pays for planning time (mppi_torch.realtime): off, the world waits for
+    the planner; else the plant keeps executing the last plan while the next is computed."""
+
+    latency: str = "off"  # off | fixed | bench | measured
+    steps: int = 0  # fixed: the latency in control steps
+    bench: Optional[str] = None  # bench: a bench/bench_backends.py JSON timing this run's task, planner and N
+    bench_backend: Optional[str] = None  # bench: whose points to read (None: the run's backend)
+    machine: Optional[str] = None  # bench: the name rows and labels give the latency (None: the bench's machine)
+    plan_from: str = "predicted"  # predicted: the actions executed meanwhile are pinned; start: they are not
+
+
+@dataclass
 class RunConfig:
     task: TaskConfig = MISSING
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
@@ -304,6 +317,7 @@ class RunConfig:
     backend: BackendConfig = field(default_factory=BackendConfig)
     mppi: MPPISettings = field(default_factory=MPPISettings)
     disturbance: DisturbanceSettings = field(default_factory=DisturbanceSettings)
+    realtime: RealtimeSettings = field(default_factory=RealtimeSettings)
     # the planning-model preset (conf/planner/NAME.yaml) the run's planner_model comes from;
     # "task": the task's own, the reference's physics
     planner_preset: str = "task"
@@ -510,8 +524,38 @@ def validate_run_config(cfg: Any) -> None:
     _check(t.plan_steps_per_control == 1 or m.assumed_delay_steps == 0,
            f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs the planner to step at the control period "
            f"(task.planner_model.timestep={t.planner_model.timestep}, task.control_period={t.control_period})")
+    _check_realtime(cfg)
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
+
+
+def _check_realtime(cfg: Any) -> None:
+    """realtime.*: a latency model and its source, and a planner the latency can act on."""
+    from .realtime import LATENCY_MODELS, PLAN_FROM, resolve_latency
+
+    r, m = cfg.realtime, cfg.mppi
+    _check(r.latency in LATENCY_MODELS, f"realtime.latency={r.latency!r}; valid: {list(LATENCY_MODELS)}")
+    _check(r.plan_from in PLAN_FROM, f"realtime.plan_from={r.plan_from!r}; valid: {list(PLAN_FROM)}")
+    _check(r.steps >= 0, f"realtime.steps={r.steps} must be >= 0 (control steps a plan takes)")
+    if r.latency == "off":
+        return
+    _check(r.latency != "bench" or r.bench is not None,
+           "realtime.latency=bench needs realtime.bench=PATH, a bench/bench_backends.py JSON")
+    _check(r.bench_backend is None or r.bench_backend in BACKENDS,
+           f"realtime.bench_backend={r.bench_backend!r}; valid: {list(BACKENDS)} (or null: the run's backend)")
+    _check(m.assumed_delay_steps == 0, f"realtime.latency={r.latency} pins the actions sent while a plan is computed "
+                                       f"itself; mppi.assumed_delay_steps={m.assumed_delay_steps} must be 0")
+    _check(cfg.task.plan_steps_per_control == 1,
+           f"realtime.latency={r.latency} needs the planner to step at the control period "
+           f"(task.planner_model.timestep={cfg.task.planner_model.timestep}, task.control_period={cfg.task.control_period})")
+    _check(r.plan_from == "start" or m.nominal_mode == "trajectory",
+           f"realtime.plan_from=predicted keeps the actions executed meanwhile, which needs mppi.nominal_mode='trajectory' "
+           f"(got {m.nominal_mode!r}); or realtime.plan_from=start")
+    if r.latency == "bench":
+        try:
+            resolve_latency(r, cfg.backend.name, cfg.task.name, cfg.planner_preset, m.num_samples, cfg.task.control_period)
+        except (OSError, ValueError) as err:
+            raise ConfigError(f"realtime.bench: {err}") from None
 
 
 def _check_terrain(terrain: Any) -> None:

@@ -122,6 +122,9 @@ class SamplingController:
                 ) from None
         self.nominal: torch.Tensor | None = None  # (B, H, m) or (B, K, m)
         self.steps_planned = 0  # control steps advanced since reset (an optimizer may plan its first longer)
+        # the nominal's first steps that are already sent and so kept in every sample: the assumed
+        # delay, or (mppi_torch.realtime) the steps the plant executes while a plan is computed
+        self.sent_steps = config.assumed_delay_steps
 
     def reset(self, initial: torch.Tensor, batch_size: int) -> None:
         """Start from a constant or full initial trajectory: initial (m,) or (H, m) or (B, H, m)."""
@@ -159,7 +162,9 @@ class SamplingController:
         sampler's (B, N', K, m) -- as the trajectory-mode update reads only ``controls``.
         """
         self._require_reset()
-        d, N = self.config.assumed_delay_steps, self.samples_per_iteration
+        d, N = self.sent_steps, self.samples_per_iteration
+        if d and self.config.nominal_mode == "knots":
+            raise ValueError(f"{d} steps already sent need nominal_mode='trajectory': a knot nominal cannot keep them")
         if self.config.nominal_mode == "knots":  # validate() keeps delays out of this mode
             noise = self._noise(self.sampler, self.nominal, N, generator, sigma, iteration)
             return self.sampler.sample(self.nominal, N, noise=noise)
@@ -213,16 +218,22 @@ class SamplingController:
 
     def advance(self) -> torch.Tensor:
         """End the control step: the nominal's first action (B, m) to apply to the plant (with
-        assumed_delay_steps d, its step d: the first action not sent yet), and the warm start."""
+        ``sent_steps`` d, its step d: the first action not sent yet), and the warm start."""
+        return self.advance_plan(1)[:, self.sent_steps]
+
+    def advance_plan(self, control_steps: int) -> torch.Tensor:
+        """End a plan that the plant follows for ``control_steps`` steps before the next one starts:
+        its (B, H, m) clipped trajectory, and the nominal warm-started by that many control steps."""
         self._require_reset()
+        shift = self.shift_steps * control_steps
         if self.config.nominal_mode == "knots":
             trajectory = self.sampler.clip(self.sampler.interpolate(self.nominal))
-            self.nominal = self.sampler.fit_knots(shift_trajectory(trajectory, self.shift_steps))
+            self.nominal = self.sampler.fit_knots(shift_trajectory(trajectory, shift))
         else:
             trajectory = self.nominal
-            self.nominal = shift_trajectory(trajectory, self.shift_steps)
+            self.nominal = shift_trajectory(trajectory, shift)
         self.steps_planned += 1
-        return trajectory[:, self.config.assumed_delay_steps]
+        return trajectory
 
     def update(self, batch: SampleBatch, costs: torch.Tensor, active: torch.Tensor | None = None) -> torch.Tensor:
         """`refine` then `advance`: a one-round control step's update, returning the (B, m) action."""

@@ -22,6 +22,7 @@ from .config import MPPIConfig, OptimizerConfig, RunConfig, SamplerConfig, check
 from .controller import SamplingController
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .optimizers import build_optimizer
+from .realtime import Latency, RealtimeLoop, resolve_latency
 from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, build_from_config, sampler_class
 from .sim.base import Plant, RolloutBackend
@@ -41,6 +42,9 @@ class EpisodeResult:
     metrics: EpisodeMetrics
     trace: dict[str, np.ndarray] = field(repr=False)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
+    # the closed loop's latency (mppi_torch.realtime): its model, steps (measured: the median over the
+    # job's plans) and ms (bench: the bench's; measured: the plans' mean)
+    latency: Latency = field(default_factory=lambda: Latency("off", 0, float("nan"), ""))
 
 
 @dataclass(frozen=True)
@@ -157,6 +161,7 @@ class _LoopState:
     steps_run: np.ndarray  # (B,)
     failure: np.ndarray  # (B,) object
     active: np.ndarray  # (B,) bool
+    realtime: RealtimeLoop | None = None  # None: the world waits for the planner
 
     def capture(self, next_step: int) -> dict:
         """The state before control step `next_step` (CPU tensors, lists, strings)."""
@@ -170,7 +175,22 @@ class _LoopState:
             "steps_run": torch.from_numpy(self.steps_run.copy()),
             "failure": [str(f) for f in self.failure],
             "active": torch.from_numpy(self.active.copy()),
+            **({"realtime": self.realtime.state_dict()} if self.realtime is not None else {}),
         }
+
+    def latency_summary(self, cfg: RunConfig) -> Latency:
+        """The job's latency as rows record it: a measured latency's median steps and mean ms over
+        the plans (the first of a process, which loads kernels, left out)."""
+        if self.realtime is None:
+            return Latency("off", 0, float("nan"), "")
+        latency = self.realtime.latency
+        if latency.steps is not None:
+            return latency
+        planned = self.trace["planned"] & ~self.trace["timing_warmup"]
+        ms = self.trace["iter_ms"][planned]
+        steps = self.realtime.latencies[1:] or self.realtime.latencies
+        return Latency(latency.model, int(np.median(steps)) if steps else 0, float(ms.mean()) if ms.size else float("nan"),
+                       latency.source)
 
     def restore(self, saved: dict) -> int:
         """Load `capture`'s output in place; returns the control step to continue from."""
@@ -187,6 +207,8 @@ class _LoopState:
         self.steps_run[:] = saved["steps_run"].numpy()
         self.failure[:] = saved["failure"]
         self.active[:] = saved["active"].numpy()
+        if self.realtime is not None:
+            self.realtime.load_state_dict(saved["realtime"])
         return step
 
 
@@ -205,6 +227,8 @@ def _new_trace(B: int, T: int, m: int, plant: Plant) -> dict[str, np.ndarray]:
         "actuator_force": np.zeros((B, T, m)),
         "goal_index": np.zeros((B, T), dtype=np.int64),
         "iter_ms": np.zeros((B, T)),
+        # a plan started at this step (every step unless the closed loop pays for planning time)
+        "planned": np.zeros((B, T), dtype=bool),
         # the first step of a process (also of a resumed one) captures the CUDA graphs and loads
         # kernels: it is kept in iter_ms but left out of ms_per_iter, which is the steady rate
         "timing_warmup": np.zeros((B, T), dtype=bool),
@@ -225,9 +249,33 @@ class _Planner:
     stride: int  # control steps per planning step: the gait references are read that far apart
 
     def plan(self, qpos: torch.Tensor, qvel: torch.Tensor, refs: dict, active_t: torch.Tensor) -> torch.Tensor:
-        """One control step's planning: the task's references, then for each round the samples of
-        every controller that plans one (N / its iterations each), their rollouts' costs and the
-        optimizer's update, then the actions and the warm start. Returns the (B, m) actions."""
+        """One control step's planning, the world waiting for it: `rounds`, then the (B, m) actions
+        and the warm start by one step."""
+        self.rounds(qpos, qvel, refs, active_t)
+        for group in self.groups:
+            self.action[group.rows] = group.controller.advance()
+        return self.action
+
+    def plan_trajectory(self, qpos: torch.Tensor, qvel: torch.Tensor, refs: dict, active_t: torch.Tensor,
+                        sent_steps: int) -> torch.Tensor:
+        """A plan the plant will follow: `rounds` with the first ``sent_steps`` actions pinned (they are
+        executed while it is computed), and its (B, H, m) trajectories; `advance` warm-starts after."""
+        for group in self.groups:
+            group.controller.sent_steps = sent_steps
+        self.rounds(qpos, qvel, refs, active_t)
+        trajectory = torch.empty_like(self.controls[:, 0])  # a fresh tensor: the plant follows it for a while
+        for group in self.groups:
+            trajectory[group.rows] = group.controller.nominal_trajectory()
+        return trajectory
+
+    def advance(self, control_steps: int) -> None:
+        """Warm-start every controller by the control steps until its next plan."""
+        for group in self.groups:
+            group.controller.advance_plan(control_steps)
+
+    def rounds(self, qpos: torch.Tensor, qvel: torch.Tensor, refs: dict, active_t: torch.Tensor) -> None:
+        """The task's references, then for each round the samples of every controller that plans one
+        (N / its iterations each), their rollouts' costs and the optimizer's update."""
         like = self.like
         self.cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
         sigma = torch.as_tensor(refs["sigma"], **like)
@@ -247,9 +295,6 @@ class _Planner:
             costs = self.backend.rollout_costs(qpos, qvel, self.controls, self.cost)
             for group, batch, samples in batches:
                 group.controller.refine(batch, costs[group.rows, :samples], active_t[group.rows])
-        for group in self.groups:
-            self.action[group.rows] = group.controller.advance()
-        return self.action
 
 
 def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: int, horizon: int, sync: Callable) -> None:
@@ -259,11 +304,20 @@ def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: in
     qpos, qvel = plant.state()
     refs = tracker.references(qpos.cpu().numpy(), horizon, planner.stride)
     active_t = torch.from_numpy(active).to(planner.like["device"])
-    sync()
-    start = time.perf_counter()
-    action = planner.plan(qpos, qvel, refs, active_t)
-    sync()
-    elapsed_ms = (time.perf_counter() - start) * 1e3
+
+    def timed(plan: Callable[[], torch.Tensor]) -> tuple[torch.Tensor, float]:
+        sync()
+        start = time.perf_counter()
+        out = plan()
+        sync()
+        return out, (time.perf_counter() - start) * 1e3
+
+    if loop.realtime is None:
+        action, elapsed_ms = timed(lambda: planner.plan(qpos, qvel, refs, active_t))
+    else:
+        action, elapsed_ms = loop.realtime.action(
+            step, lambda sent: timed(lambda: planner.plan_trajectory(qpos, qvel, refs, active_t, sent)), planner.advance,
+            warmup=step == first_step)
     tracker.advance_phase(active)
     plant.step(action, active_t)
 
@@ -275,7 +329,8 @@ def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: in
     trace["ctrl"][rows, step] = action.detach().cpu().numpy()[rows]
     trace["actuator_force"][rows, step] = plant.actuator_force().cpu().numpy()[rows]
     trace["goal_index"][rows, step] = tracker.goal_index[rows]
-    trace["iter_ms"][rows, step] = elapsed_ms
+    trace["iter_ms"][rows, step] = 0.0 if elapsed_ms is None else elapsed_ms
+    trace["planned"][rows, step] = elapsed_ms is not None
     trace["timing_warmup"][rows, step] = step == first_step
     loop.steps_run[rows] = step + 1
 
@@ -289,6 +344,7 @@ def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: in
 def _episode_results(cfg: RunConfig, episodes: Sequence[EpisodeSpec], loop: _LoopState, plant_model) -> list[EpisodeResult]:
     """Each episode's metrics (smoothness from a contact replay on the plant model) and trace."""
     tracker = loop.tracker
+    latency = loop.latency_summary(cfg)
     loop.failure[~tracker.success & (loop.failure == "")] = "timeout"
     results = []
     for b, episode in enumerate(episodes):
@@ -297,12 +353,30 @@ def _episode_results(cfg: RunConfig, episodes: Sequence[EpisodeSpec], loop: _Loo
         success = bool(tracker.success[b])
         metrics = episode_metrics(
             success, "none" if success else str(loop.failure[b]), int(tracker.success_step[b]) if success else n,
-            _steady(ep_trace["iter_ms"], ep_trace["timing_warmup"]), ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
+            _steady(ep_trace["iter_ms"][ep_trace["planned"]], ep_trace["timing_warmup"][ep_trace["planned"]]),
+            ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
         )
         metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, plant_model, cfg.task.control_period))
         results.append(EpisodeResult(seed=episode.seed, sampler=episode.sampler or cfg.sampler, metrics=metrics, trace=ep_trace,
-                                     optimizer=episode.optimizer or cfg.optimizer))
+                                     optimizer=episode.optimizer or cfg.optimizer, latency=latency))
     return results
+
+
+def run_latency(cfg: RunConfig) -> Latency:
+    """The closed loop's latency model for a run (its backend, task, planner preset, N, control period)."""
+    return resolve_latency(cfg.realtime, cfg.backend.name, cfg.task.name, cfg.planner_preset, cfg.mppi.num_samples,
+                           cfg.task.control_period)
+
+
+def _realtime_loop(cfg: RunConfig, groups: list[_ControllerGroup], planner: _Planner) -> RealtimeLoop | None:
+    """The latency-charged loop of a run, or None where the world waits for the planner."""
+    latency = run_latency(cfg)
+    if latency.off:
+        return None
+    initial = torch.empty_like(planner.controls[:, 0])  # until the first plan lands: the initial nominal
+    for group in groups:
+        initial[group.rows] = group.controller.nominal_trajectory()
+    return RealtimeLoop(latency, cfg.realtime.plan_from, cfg.task.control_period, initial)
 
 
 def run_episodes(
@@ -345,7 +419,7 @@ def run_episodes(
 
     T = cfg.max_steps
     loop = _LoopState(plant, tracker, groups, _new_trace(B, T, m, plant), np.zeros(B, dtype=np.int64),
-                      np.array([""] * B, dtype=object), np.ones(B, dtype=bool))
+                      np.array([""] * B, dtype=object), np.ones(B, dtype=bool), _realtime_loop(cfg, groups, planner))
     # the timing fence waits for this thread's stream only, so episode threads on other streams overlap
     sync = torch.cuda.current_stream(device).synchronize if device.type == "cuda" else (lambda: None)
     fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""

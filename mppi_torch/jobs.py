@@ -75,7 +75,7 @@ def run_job(cfg: RunConfig, output_dir: Path, variant: str = "") -> list[dict]:
         bar.close()
     rows = []
     for result in results:
-        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant, result.optimizer),
+        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant, result.optimizer, result.latency),
                      **result.metrics.as_dict()})
         if cfg.save_trace:
             method = method_of(result.sampler, result.optimizer).replace(" / ", "_")

@@ -20,6 +20,7 @@ from .versions import VERSION_COLUMNS, installed_versions
 
 if TYPE_CHECKING:
     from .config import OptimizerConfig, RunConfig
+    from .realtime import Latency
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,14 @@ COLUMNS: tuple[Column, ...] = (
     _setting("contact_solref", "str", "disturbance.contact_solref"),
     # the planning-model preset (conf/planner/); its options are the preset's, not the variant's
     Column("planner", "str", "task", config_keys=("planner", "planner_preset"), identity=True),
+    # the closed loop's latency (mppi_torch.realtime): its model ('off': the world waits for the planner),
+    # where it comes from (a machine's bench, 'N steps', 'measured'), in control steps and in ms
+    Column("realtime", "str", "off", config_keys=("realtime.latency",), identity=True),
+    Column("latency_source", "str", "", config_keys=("realtime.steps", "realtime.bench", "realtime.bench_backend",
+                                                     "realtime.machine"), identity=True),
+    _setting("latency_plan_from", "str", "realtime.plan_from", "predicted"),
+    Column("latency_steps", "int", 0),
+    Column("latency_ms", "float"),
     Column("batch_size", "int", config_keys=("num_episodes",), always=True),
     *(Column(name, "str") for name in VERSION_COLUMNS),
     # the episode's outcome (mppi_torch.metrics.EpisodeMetrics), and a crashed run's error
@@ -140,9 +149,10 @@ def variant_label(overrides: Sequence[str], ignore: Sequence[str] = DIRNAME_EXCL
 
 
 def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size: int, variant: str = "",
-               optimizer: "OptimizerConfig | None" = None) -> dict:
+               optimizer: "OptimizerConfig | None" = None, latency: "Latency | None" = None) -> dict:
     """The identifying columns of one episode's row (variant: see variant_label; no column when empty).
-    optimizer: the episode's (default: the run config's)."""
+    optimizer: the episode's (default: the run config's); latency: the job's (`EpisodeResult.latency`;
+    default: the run config's model, unmeasured)."""
     from .optimizers import build_optimizer
     from .samplers import sampler_class
 
@@ -152,6 +162,12 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
     method = method_of(sampler, optimizer)
     if cfg.planner_preset != "task":  # a cheaper planning model is part of the method
         method = with_qualifiers(method, [qualifier("planner", cfg.planner_preset)])
+    if latency is None:
+        from .episode import run_latency
+
+        latency = run_latency(cfg)
+    if not latency.off:  # a latency-charged closed loop: whose latency (its steps vary with N: a column)
+        method = with_qualifiers(method, [qualifier("realtime", latency.source)])
     return {
         "task": cfg.task.name,
         "method": f"{method} [{variant}]" if variant else method,
@@ -187,6 +203,11 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
         "action_delay_steps": cfg.disturbance.action_delay_steps,
         "contact_solref": contact_solref_label(cfg.disturbance.contact_solref),
         "planner": cfg.planner_preset,
+        "realtime": latency.model,
+        "latency_source": latency.source,
+        "latency_plan_from": cfg.realtime.plan_from,
+        "latency_steps": latency.steps,
+        "latency_ms": latency.ms,
         "batch_size": batch_size,
         **installed_versions(),
     }

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from ..bench_json import bench_points  # noqa: F401  (the reports' reader of bench JSON, re-exported)
 from ..config import ModelConfig
 from ..labels import without_qualifier
 from .plots import _colours, _new_figure, _save, shown_method
@@ -141,25 +142,6 @@ def format_smoothness_table(smooth: "pd.DataFrame", task: str) -> str:
         ]
         lines.append(f"| {r.method} | {r.n} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
-
-
-def bench_points(path: str | os.PathLike) -> list[dict]:
-    """The points of a `bench/bench_backends.py` JSON (one dict per backend, task, planner, N, ...).
-
-    Raises FileNotFoundError for a missing file and ValueError for one that is not such a JSON.
-    """
-    import json
-
-    file = Path(path)
-    if not file.is_file():
-        raise FileNotFoundError(f"bench timing file {str(file)!r} does not exist (write it with bench/bench_backends.py)")
-    text = file.read_text()
-    start = text.find('{\n "bench"')  # the summary object follows the per-point lines
-    try:
-        doc = json.loads(text[start:] if start >= 0 else text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{str(file)!r} is not a bench_backends JSON: {err}") from None
-    return list(doc.get("points", []))
 
 
 def load_bench_timing(path: str | os.PathLike, backend: str = "warp", variant: str = "default") -> "pd.DataFrame":
