@@ -28,6 +28,7 @@ BACKENDS = ("cpu", "warp")
 # a job's checkpoint fingerprint and out of its run directory's name (mppi_torch.rows)
 BOOKKEEPING_KEYS: tuple[str, ...] = (
     "progress", "save_trace", "output_dir", "resume", "checkpoint_every_s", "sweep_name", "backend.nthread",
+    "backend.torch_threads",
 )
 
 
@@ -203,6 +204,9 @@ class SamplerConfig:
 class BackendConfig:
     name: str = "cpu"
     nthread: Optional[int] = None  # CPU rollout threads; None = one per core
+    # torch's intra-op threads during episodes: None = the backend's policy (cpu: 1, beside the
+    # rollout threads; warp: unchanged; mppi_torch.sim.threads), 0 = the process's setting, n >= 1
+    torch_threads: Optional[int] = None
     device: str = "cpu"  # torch device for sampling, costs and the update
     dtype: str = "float64"
     # MuJoCo Warp rollouts: contacts and constraint rows per world the buffers hold (None: a margin
@@ -408,6 +412,8 @@ def validate_run_config(cfg: Any) -> None:
     b = cfg.backend
     _check(b.name in BACKENDS, f"backend.name={b.name!r}; valid: {list(BACKENDS)}")
     _check(b.nthread is None or b.nthread >= 1, f"backend.nthread={b.nthread} must be >= 1")
+    _check(b.torch_threads is None or b.torch_threads >= 0,
+           f"backend.torch_threads={b.torch_threads} must be >= 0 (0: the process's setting; null: the backend's policy)")
     for key in ("nconmax", "njmax"):
         value = getattr(b, key)
         _check(value is None or value >= 1, f"backend.{key}={value} must be >= 1 (or null: sized from the planning model)")

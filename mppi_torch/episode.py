@@ -27,6 +27,7 @@ from .sim.base import Plant, RolloutBackend
 from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.disturbances import DisturbanceConfig, DisturbedPlant, perturb_plant_model
 from .sim.models import build_model
+from .sim.threads import set_torch_threads, torch_threads_for
 from .tasks.cost import LocomotionCost
 from .tasks.tracker import WaypointTracker
 
@@ -330,6 +331,8 @@ def run_episodes(
     # EAGER_LAUNCHES lock prevents that, and taking whole steps in turn here also keeps the
     # other threads' launches out of each thread's timed iteration
     eager_warp = cfg.backend.name == "warp" and not backend.use_graph
+    # torch's intra-op pool beside the rollout threads: process-wide, restored after the loop
+    previous_threads = set_torch_threads(torch_threads_for(cfg.backend.name, cfg.backend.torch_threads))
 
     try:
         for step in range(first_step, T):
@@ -344,6 +347,7 @@ def run_episodes(
                     save_checkpoint(checkpoint, fingerprint, loop.capture(step + 1))
                     last_save = time.monotonic()
     finally:
+        set_torch_threads(previous_threads)
         if owns:
             with CUDA_SECTIONS.exclusive():
                 backend.close()

@@ -71,3 +71,17 @@ def test_step_launches_counts_a_real_step_on_warps_cpu_device():
     assert result["per_newton_iteration"] == sum(result["per_iteration_kernels"].values()) >= 1
     assert result["launches_at_2_iterations"] == result["launches_at_1_iteration"] + result["per_newton_iteration"]
     assert result["outside_the_solver"] + 16 * result["per_newton_iteration"] == result["gpu_step_estimate"]
+
+
+def test_cpu_floor_bench_sets_the_iteration_beside_a_clean_process_rollout_of_the_same_controls():
+    result = bench_json("bench_cpu_floor.py", "--samples", "4", "--horizon", "6", "--steps", "2", "--warmup", "1",
+                        "--rounds", "1", "--nthread", "2", "--torch-threads", "policy,2")
+    policy, two = result["points"]
+    assert (policy["torch_threads_used"], two["torch_threads_used"]) == (1, 2)
+    assert policy["torch_threads_in_loop"] == [1] and two["torch_threads_in_loop"] == [2]
+    for point in (policy, two):
+        # the clean process recorded the backend's states bit for bit: the same work was timed
+        assert point["same_states"] and point["steps"] == 2 and point["N"] == 4
+        assert point["bare_rollout_ms"] > 0 and point["floor_ms"] > point["bare_rollout_ms"] and point["ratio"] > 0
+    assert two["same_controls_as_policy"] and two["iteration_over_policy"] > 0
+    assert result["mujoco_version"] and result["machine"]["usable_cpus"] >= 1

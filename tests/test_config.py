@@ -53,6 +53,7 @@ def test_defaults_are_the_papers_settings():
         ("mppi.assumed_delay_steps=40", r"mppi.assumed_delay_steps=40 must be >= 0 and below mppi.horizon H=40"),
         ("mppi.delay_sampling=later", r"mppi.delay_sampling='later'; valid: \['horizon', 'after_sent'\]"),
         ("mppi.sample_around=curve", r"mppi.sample_around='curve'; valid: \['knots', 'nominal'\]"),
+        ("backend.torch_threads=-1", r"backend.torch_threads=-1 must be >= 0 \(0: the process's setting; null: the backend's policy\)"),
         # a batch's samplers get the same checks as the run's sampler, named by their index
         ("batch_samplers=[{_target_: mppi_torch.samplers.CubicSplineSampler, num_knots: 4, noise_mode: loud}]", r"batch_samplers\[0\].noise_mode='loud'; valid"),
         ("batch_samplers=[{_target_: mppi_torch.samplers.BezierSampler, num_knots: 50}]", r"batch_samplers\[0\].num_knots K=50 must satisfy"),

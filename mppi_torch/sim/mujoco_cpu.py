@@ -42,12 +42,13 @@ class CpuRolloutBackend:
         self._buffers: dict[tuple[int, int], tuple] = {}
 
     def _arrays(self, nroll: int, nstep: int) -> tuple:
+        """The model list, initial states, recorded states and sensor data of nroll x nstep rollouts,
+        allocated once per shape (the controls are read in place, see rollout_states)."""
         key = (nroll, nstep)
         if key not in self._buffers:
             self._buffers[key] = (
                 [self.model] * nroll,
                 np.empty((nroll, self._template.shape[0])),
-                np.empty((nroll, nstep, self.model.nu)),
                 np.empty((nroll, nstep, self._template.shape[0])),
                 np.empty((nroll, nstep, self.model.nsensordata)),
             )
@@ -63,11 +64,13 @@ class CpuRolloutBackend:
     def rollout_states(self, qpos0: torch.Tensor, qvel0: torch.Tensor, controls: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """States after each step: qpos (B, N, H, nq), qvel (B, N, H, nv) as float64 CPU tensors."""
         B, N, H, m = controls.shape
-        models, init, ctrl, state, sensordata = self._arrays(B * N, H)
+        models, init, state, sensordata = self._arrays(B * N, H)
         init[:] = self._template
         init.reshape(B, N, -1)[:, :, self._qpos_slice] = qpos0.detach().cpu().double().numpy()[:, None]
         init.reshape(B, N, -1)[:, :, self._qvel_slice] = qvel0.detach().cpu().double().numpy()[:, None]
-        ctrl[:] = controls.detach().cpu().double().numpy().reshape(B * N, H, m)
+        # the controls' own memory when it is C-contiguous float64 on the CPU (the episode loop's
+        # buffer is), so nothing is copied; a copy otherwise
+        ctrl = np.ascontiguousarray(controls.detach().cpu().double().numpy()).reshape(B * N, H, m)
         self.raw_rollout(init, ctrl, state, sensordata, models)
         states = torch.from_numpy(state).view(B, N, H, -1)
         return states[..., self._qpos_slice], states[..., self._qvel_slice]
