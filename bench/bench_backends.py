@@ -13,7 +13,7 @@ Per (backend, planning-model variant, N), with B = 1 controller and H steps:
   rollouts' physics alone (reset, H x (ctrl copy, `mjw.step`)), graph-captured, same start state
   and sampled controls, without cost or state records.
 - iteration_ms: one full MPPI iteration (sampling + rollout + cost + update), the timing fence
-  included; iteration_steps_per_s = N*H / iteration time, and its ratio to the raw floor.
+  included, torch at the backend's thread policy (`torch_threads`; mppi_torch.sim.threads); iteration_steps_per_s = N*H / iteration time, and its ratio to the raw floor.
 - warp only: eager_rollout_ms (the same rollout uncaptured, N <= --eager-max) and graph_speedup;
   kernels_per_step, the kernel launches of one eager `mjw.step` (warp's activity timing), and at
   N = --kernel-names-at the launches and GPU time per kernel name (step_kernels).
@@ -44,6 +44,7 @@ from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
+from mppi_torch.sim.threads import torch_intraop_threads, torch_threads_for
 from mppi_torch.versions import installed_versions
 
 from rollout_inputs import rollout_inputs
@@ -178,8 +179,11 @@ def main() -> None:
                     for N in (int(n) for n in args.samples.split(",")):
                         if backend_name == "cpu" and N > args.cpu_max:
                             continue
-                        points.append(bench_point(cfg, backend_name, variant, N, horizon, args.repeats, args.eager_max,
-                                                  with_kernel_names=N == args.kernel_names_at))
+                        # torch's threads as the backend's episodes run them (mppi_torch.sim.threads)
+                        with torch_intraop_threads(torch_threads_for(backend_name, None)):
+                            points.append(bench_point(cfg, backend_name, variant, N, horizon, args.repeats, args.eager_max,
+                                                      with_kernel_names=N == args.kernel_names_at))
+                            points[-1]["torch_threads"] = torch.get_num_threads()
                         print(json.dumps(points[-1]), flush=True)
     print(json.dumps({
         "bench": "backends", "task": ",".join(tasks), "cpus": os.cpu_count(),

@@ -28,6 +28,7 @@ from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
+from mppi_torch.sim.threads import set_torch_threads, torch_threads_for
 from mppi_torch.tasks.cost import LocomotionCost
 from mppi_torch.tasks.tracker import WaypointTracker
 from mppi_torch.versions import installed_versions
@@ -43,6 +44,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=50)
     parser.add_argument("--nthread", type=int, default=os.cpu_count())
     args = parser.parse_args()
+    set_torch_threads(torch_threads_for("cpu", None))  # as the CPU backend's episodes run (mppi_torch.sim.threads)
 
     cfg = compose_config([f"task={args.task}", f"sampler={args.sampler}", f"mppi.num_samples={args.samples}", f"mppi.horizon={args.horizon}"])
     model = build_model(cfg.task.terrain, cfg.task.planner_model)
@@ -103,7 +105,8 @@ def main() -> None:
     steps = N * H
     print(json.dumps({
         "bench": "cpu_backend",
-        "machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(), "nthread": args.nthread},
+        "machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(), "nthread": args.nthread,
+                    "torch_threads": torch.get_num_threads()},
         "task": args.task, "N": N, "H": H, "repeats": args.repeats, **installed_versions(),
         "raw_rollout": {"ms": raw_s * 1e3, "world_steps_per_s": steps / raw_s},
         "backend_states": {"ms": states_s * 1e3, "world_steps_per_s": steps / states_s, "overhead_vs_raw": states_s / raw_s - 1},
