@@ -85,3 +85,15 @@ def test_cpu_floor_bench_sets_the_iteration_beside_a_clean_process_rollout_of_th
         assert point["bare_rollout_ms"] > 0 and point["floor_ms"] > point["bare_rollout_ms"] and point["ratio"] > 0
     assert two["same_controls_as_policy"] and two["iteration_over_policy"] > 0
     assert result["mujoco_version"] and result["machine"]["usable_cpus"] >= 1
+
+
+def test_contact_load_counts_the_rollouts_of_the_closed_loop_and_of_the_fixed_state_iterations():
+    result = bench_json("contact_load.py", "--samples", "4", "--horizon", "6", "--episode-steps", "4", "--every", "2",
+                        "--iterations", "2")
+    assert result["closed_loop"]["iterations_sampled"] == 2 and result["closed_loop"]["steps_run"] == 4
+    for source in ("closed_loop", "fixed_state_warm", "fixed_state_reset"):
+        counts = result[source]["sampled_rollouts"]
+        assert set(counts) == {"foot_contacts", "other_contacts", "solver_iterations"}
+        # the robot stands or sits on its feet: some foot is down at every step, and the solver runs
+        assert counts["foot_contacts"]["mean"] > 0 and counts["solver_iterations"]["mean"] >= 1
+        assert len(counts["foot_contacts"]["by_horizon_quarter"]) == 4
