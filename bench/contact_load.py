@@ -8,8 +8,9 @@ constraints. Three sources of controls, rolled out on the planning model with `m
 at a time to count, per step, the contacts of the feet, the contacts of the other robot geoms, and
 the Newton iterations:
 - closed_loop: the sampled controls of a closed-loop episode (the task's default method, seed 0)
-  every --every control steps; beside them the plant's own contacts along the same episode (the
-  planning model at the plant's states), which is what the walking itself touches;
+  every --every control steps, and the samples' mean control (the noise-free plan, nearly);
+  beside them the plant's own contacts over the same horizons (the planning model at the states
+  the plant then went through), which is what the walking itself touches;
 - fixed_state_warm: the bench's iteration (bench_backends.py, bench_cpu_backend.py): MPPI iterated
   at the fixed 'home' state, the nominal warm-started (updated and shifted) every iteration although
   the state never moves;
@@ -57,6 +58,19 @@ def contact_counts(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray, ct
     return out
 
 
+def state_contacts(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.ndarray]:
+    """Foot and other robot contacts (T,) of the model at each of T states (qpos (T, nq), qvel (T, nv))."""
+    feet = np.array(["foot" in model.geom(g).name for g in range(model.ngeom)])
+    data = mujoco.MjData(model)
+    out = {k: np.zeros(len(qpos), dtype=np.int64) for k in ("foot_contacts", "other_contacts")}
+    for k in range(len(qpos)):
+        data.qpos[:], data.qvel[:] = qpos[k], qvel[k]
+        mujoco.mj_forward(model, data)
+        on_foot = feet[np.stack([data.contact.geom1[: data.ncon], data.contact.geom2[: data.ncon]])].any(axis=0)
+        out["foot_contacts"][k], out["other_contacts"][k] = int(on_foot.sum()), int((~on_foot).sum())
+    return out
+
+
 def summary(counts: list[dict[str, np.ndarray]]) -> dict:
     """Means over worlds and steps, and per horizon quarter, of a list of contact_counts results."""
     stacked = {k: np.concatenate([c[k] for c in counts]) for k in counts[0]}
@@ -89,16 +103,22 @@ def closed_loop(cfg, model: mujoco.MjModel, every: int) -> dict:
         (result,) = run_episodes(cfg, [cfg.seed], backend=backend, plant=plant)
     finally:
         backend.close()
-    counts = []
-    for qpos0, qvel0, controls in backend.captured:
-        N = controls.shape[1]
-        counts.append(contact_counts(model, np.repeat(qpos0, N, 0), np.repeat(qvel0, N, 0), controls[0]))
-    # the plant's motion on the planning model: each recorded state stepped once with its action
+    # the plant's own contacts, on the planning model at the plant's states: trace row s + t is
+    # where step t of the plan made at control step s would have led
     trace = result.trace
-    plant_counts = contact_counts(model, trace["qpos"][:-1], trace["qvel"][:-1], trace["ctrl"][1:, None])
+    plant = state_contacts(model, trace["qpos"], trace["qvel"])
+    sampled, nominal, plant_ahead = [], [], []
+    for step, (qpos0, qvel0, controls) in zip(range(0, len(trace["qpos"]), every), backend.captured):
+        N, H = controls.shape[1:3]
+        if step + H > len(trace["qpos"]):
+            break
+        sampled.append(contact_counts(model, np.repeat(qpos0, N, 0), np.repeat(qvel0, N, 0), controls[0]))
+        # the samples' mean stands for the noise-free plan (the knot noise has zero mean)
+        nominal.append(contact_counts(model, qpos0, qvel0, controls[0].mean(axis=0, keepdims=True)))
+        plant_ahead.append({k: v[None, step:step + H] for k, v in plant.items()})
     return {"steps_run": int(result.metrics.steps_run), "success": bool(result.metrics.success),
-            "iterations_sampled": len(counts), "sampled_rollouts": summary(counts),
-            "plant": {k: float(v.mean()) for k, v in plant_counts.items()}}
+            "iterations_counted": len(sampled), "sampled_rollouts": summary(sampled),
+            "mean_control_rollout": summary(nominal), "plant_over_the_same_horizons": summary(plant_ahead)}
 
 
 def fixed_state(cfg, model: mujoco.MjModel, iterations: int, warm: bool) -> dict:

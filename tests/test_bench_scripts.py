@@ -88,9 +88,10 @@ def test_cpu_floor_bench_sets_the_iteration_beside_a_clean_process_rollout_of_th
 
 
 def test_contact_load_counts_the_rollouts_of_the_closed_loop_and_of_the_fixed_state_iterations():
-    result = bench_json("contact_load.py", "--samples", "4", "--horizon", "6", "--episode-steps", "4", "--every", "2",
+    result = bench_json("contact_load.py", "--samples", "4", "--horizon", "6", "--episode-steps", "8", "--every", "4",
                         "--iterations", "2")
-    assert result["closed_loop"]["iterations_sampled"] == 2 and result["closed_loop"]["steps_run"] == 4
+    assert result["closed_loop"]["iterations_counted"] == 1 and result["closed_loop"]["steps_run"] == 8
+    assert set(result["closed_loop"]["plant_over_the_same_horizons"]) == {"foot_contacts", "other_contacts"}
     for source in ("closed_loop", "fixed_state_warm", "fixed_state_reset"):
         counts = result[source]["sampled_rollouts"]
         assert set(counts) == {"foot_contacts", "other_contacts", "solver_iterations"}
