@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The CPU backend's iteration against its floor (bench_cpu_floor.py) on a many-core host: on two of
 # its cores (taskset -c 0,1) at N = 30 and 256, and on all of them at N = 30, 256 and 1024; torch at
-# the backend's thread policy and at one thread per core. One JSON per core count into OUT_DIR, the
-# host's CPU and versions in host.txt. A few minutes on a 16-core Xeon.
+# the backend's thread policy and at one thread per core; 2 episodes of 3 + 20 control steps per
+# setting. One JSON per core count into OUT_DIR, the host's CPU and versions in host.txt. About 4
+# minutes on a 16-core Xeon.
 #   bash bench/run_cpu_floor.sh OUT_DIR
 # Run it from the repository root with mppi_torch, mujoco, hydra, torch, numpy and scipy importable.
 set -uo pipefail
@@ -22,7 +23,7 @@ floor() {  # floor NAME ARGS...: one bench_cpu_floor.py run, its JSON to NAME.js
   (cd bench && "$@") > "$out/$name.json" 2> "$out/$name.err"
   echo "$name: exit $?" >&2
 }
-floor cpu_floor_2cores taskset -c 0,1 python bench_cpu_floor.py --samples 30,256 --nthread 2 \
+floor cpu_floor_2cores taskset -c 0,1 python bench_cpu_floor.py --samples 30,256 --nthread 2 --steps 20 \
   --label "2 of the host's $cores cores (taskset -c 0,1)"
-floor "cpu_floor_${cores}cores" python bench_cpu_floor.py --samples 30,256,1024 --nthread "$cores" \
+floor "cpu_floor_${cores}cores" python bench_cpu_floor.py --samples 30,256,1024 --nthread "$cores" --steps 20 \
   --label "all $cores cores of the host"

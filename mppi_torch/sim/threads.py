@@ -3,9 +3,9 @@
 On the CPU backend `mujoco.rollout`'s pool keeps one thread per core busy for most of an iteration,
 and the torch work between rollouts (sampling, cost, update on tensors of B*N*H*m elements) is
 small. A torch intra-op pool of one thread per core then only adds wake-ups and OpenMP spin-waits
-that compete with the rollout threads for the same cores (on a loaded 2-core machine one batched
-matmul of the sampler took 20 ms with two torch threads against 0.2 ms with one; measurements in
-`docs/results/benchmarks/cpu_floor/`). So the CPU backend runs torch at one thread. On the GPU
+that compete with the rollout threads for the same cores (on a loaded 2-core machine sampling took
+22 ms at two torch threads against 0.4 ms at one, and the whole iteration 1.9x as long;
+`docs/results/benchmarks/`, the CPU floor). So the CPU backend runs torch at one thread. On the GPU
 backend torch's CPU pool has no work during an iteration, and it is left as the process has it.
 
 The count is process-wide (torch's intra-op pool, and MKL's, which `torch.set_num_threads` sets
