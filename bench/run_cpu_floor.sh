@@ -25,5 +25,5 @@ floor() {  # floor NAME ARGS...: one bench_cpu_floor.py run, its JSON to NAME.js
 }
 floor cpu_floor_2cores taskset -c 0,1 python bench_cpu_floor.py --samples 30,256 --nthread 2 --steps 20 \
   --label "2 of the host's $cores cores (taskset -c 0,1)"
-floor "cpu_floor_${cores}cores" python bench_cpu_floor.py --samples 30,256,1024 --nthread "$cores" --steps 20 \
+floor "cpu_floor_all_${cores}cores" python bench_cpu_floor.py --samples 30,256,1024 --nthread "$cores" --steps 20 \
   --label "all $cores cores of the host"
