@@ -79,3 +79,30 @@ def test_step_launches_counts_a_real_step_on_warps_cpu_device():
     assert result["per_newton_iteration"] == sum(result["per_iteration_kernels"].values()) >= 1
     assert result["launches_at_2_iterations"] == result["launches_at_1_iteration"] + result["per_newton_iteration"]
     assert result["outside_the_solver"] + 16 * result["per_newton_iteration"] == result["gpu_step_estimate"]
+
+
+def test_cpu_floor_bench_sets_the_iteration_beside_a_clean_process_rollout_of_the_same_controls():
+    result = bench_json("bench_cpu_floor.py", "--samples", "4", "--horizon", "6", "--steps", "2", "--warmup", "1",
+                        "--rounds", "1", "--nthread", "2", "--torch-threads", "policy,2")
+    policy, two = result["points"]
+    assert (policy["torch_threads_used"], two["torch_threads_used"]) == (1, 2)
+    assert policy["torch_threads_in_loop"] == [1] and two["torch_threads_in_loop"] == [2]
+    for point in (policy, two):
+        # the clean process recorded the backend's states bit for bit: the same work was timed
+        assert point["same_states"] and point["steps"] == 2 and point["N"] == 4
+        assert point["bare_rollout_ms"] > 0 and point["floor_ms"] > point["bare_rollout_ms"] and point["ratio"] > 0
+    assert two["same_controls_as_policy"] and two["iteration_over_policy"] > 0
+    assert result["mujoco_version"] and result["machine"]["usable_cpus"] >= 1
+
+
+def test_contact_load_counts_the_rollouts_of_the_closed_loop_and_of_the_fixed_state_iterations():
+    result = bench_json("contact_load.py", "--samples", "4", "--horizon", "6", "--episode-steps", "8", "--every", "4",
+                        "--iterations", "2")
+    assert result["closed_loop"]["iterations_counted"] == 1 and result["closed_loop"]["steps_run"] == 8
+    assert set(result["closed_loop"]["plant_over_the_same_horizons"]) == {"foot_contacts", "other_contacts"}
+    for source in ("closed_loop", "fixed_state_warm", "fixed_state_reset"):
+        counts = result[source]["sampled_rollouts"]
+        assert set(counts) == {"foot_contacts", "other_contacts", "solver_iterations"}
+        # the robot stands or sits on its feet: some foot is down at every step, and the solver runs
+        assert counts["foot_contacts"]["mean"] > 0 and counts["solver_iterations"]["mean"] >= 1
+        assert len(counts["foot_contacts"]["by_horizon_quarter"]) == 4
