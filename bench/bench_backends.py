@@ -44,6 +44,7 @@ from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
 from mppi_torch.sim.models import build_model
 from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend, full_state_template
+from mppi_torch.sim.threads import usable_cores
 from mppi_torch.sim.threads import torch_intraop_threads, torch_threads_for
 from mppi_torch.versions import installed_versions
 
@@ -60,7 +61,7 @@ WARP_OPTIONS = {"skip_qacc_smooth": {"run_qacc_smooth": False}}
 
 def raw_cpu_steps_per_s(model: mujoco.MjModel, start: np.ndarray, controls: np.ndarray, repeats: int) -> float:
     N, H, _ = controls.shape
-    nthread = os.cpu_count()
+    nthread = usable_cores()
     pool = mj_rollout.Rollout(nthread=nthread)
     datas = [mujoco.MjData(model) for _ in range(nthread)]
     init, state = np.tile(start, (N, 1)), np.empty((N, H, start.shape[0]))
@@ -186,7 +187,7 @@ def main() -> None:
                             points[-1]["torch_threads"] = torch.get_num_threads()
                         print(json.dumps(points[-1]), flush=True)
     print(json.dumps({
-        "bench": "backends", "task": ",".join(tasks), "cpus": os.cpu_count(),
+        "bench": "backends", "task": ",".join(tasks), "cpus": os.cpu_count(), "rollout_threads": usable_cores(),
         **installed_versions(),  # which mujoco-warp ran matters: /tmp/site_alt can put another ahead of /tmp/site
         "gpu": torch.cuda.get_device_name() if torch.cuda.is_available() else None, "points": points,
     }, indent=1))

@@ -17,7 +17,7 @@ the thread count changes no bit, so each setting rolls out the same controls.
 Per step (the first --warmup of every episode left out):
 - iteration_ms: the episode loop's own timed MPPI iteration (`run_episodes`' iter_ms: references,
   sampling, rollouts, cost, update);
-- sample_ms, update_ms: `MPPIController.sample` / `.update` in it; cost_ms: the stage cost over the
+- sample_ms, update_ms: `SamplingController.sample` / `.refine` + `.advance` in it; cost_ms: the stage cost over the
   recorded states; rollout_phase_ms: the backend's `rollout_costs` without the stage cost;
 - bare_rollout_ms: the clean process's rollout of the same arrays;
 - floor_ms = bare + sample + cost + update; ratio = iteration / floor (the goal: <= 1.1);
@@ -50,7 +50,7 @@ from scipy.stats import bootstrap
 from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_backend, run_episodes
 from mppi_torch.labels import sampler_label
-from mppi_torch.mppi import MPPIController
+from mppi_torch.controller import SamplingController
 from mppi_torch.sim.mujoco_cpu import full_state_template
 from mppi_torch.sim.threads import torch_threads_for
 from mppi_torch.versions import installed_versions
@@ -92,24 +92,32 @@ class TimedBackend:
 
 @contextlib.contextmanager
 def timed_controller(sink: dict[str, list[float]]):
-    """MPPIController.sample and .update timed into sink["sample"], sink["update"] while inside."""
-    originals = {name: getattr(MPPIController, name) for name in ("sample", "update")}
+    """The controller's sampling and update timed into sink["sample"], sink["update"] while inside:
+    `SamplingController.sample`, and `.refine` plus `.advance` (the optimizer's update, then the
+    action and the warm start), added up per control step."""
+    originals = {name: getattr(SamplingController, name) for name in ("sample", "refine", "advance")}
 
     def timed(name, method):
+        key = "sample" if name == "sample" else "update"
+
         def call(self, *args, **kwargs):
             start = time.perf_counter()
             out = method(self, *args, **kwargs)
-            sink[name].append(time.perf_counter() - start)
+            elapsed = time.perf_counter() - start
+            if name == "advance":  # refine then advance: one update of the step
+                sink[key][-1] += elapsed
+            else:
+                sink[key].append(elapsed)
             return out
         return call
 
     for name, method in originals.items():
-        setattr(MPPIController, name, timed(name, method))
+        setattr(SamplingController, name, timed(name, method))
     try:
         yield
     finally:
         for name, method in originals.items():
-            setattr(MPPIController, name, method)
+            setattr(SamplingController, name, method)
 
 
 class BareRollouts:

@@ -5,7 +5,6 @@ Costs are computed from the returned states by the same torch cost code the GPU 
 
 from __future__ import annotations
 
-import os
 
 import mujoco
 import numpy as np
@@ -14,6 +13,7 @@ from mujoco import rollout as mj_rollout
 
 from ..shapes import require_shape
 from .base import StageCost
+from .threads import usable_cores
 
 FULLPHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -33,7 +33,7 @@ class CpuRolloutBackend:
 
     def __init__(self, model: mujoco.MjModel, nthread: int | None = None) -> None:
         self.model = model
-        self.nthread = int(nthread or os.cpu_count() or 1)
+        self.nthread = int(nthread or usable_cores())
         self._pool = mj_rollout.Rollout(nthread=self.nthread)
         self._datas = [mujoco.MjData(model) for _ in range(self.nthread)]
         self._template = full_state_template(model)

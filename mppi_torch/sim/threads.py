@@ -17,6 +17,7 @@ bit at the sizes tested (`tests/test_threads.py`: an episode at N = 256, one and
 from __future__ import annotations
 
 import contextlib
+import os
 from typing import Iterator
 
 import torch
@@ -24,6 +25,15 @@ import torch
 # per backend, the torch intra-op threads its episodes run with when the config leaves it open
 # (None: leave the process's setting)
 TORCH_THREADS_POLICY: dict[str, int | None] = {"cpu": 1, "warp": None}
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity: `taskset -c 0,1` gives 2), which is what
+    a pool of rollout threads should match; os.cpu_count() counts the machine's."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # no affinity call on this platform
+        return os.cpu_count() or 1
 
 
 def torch_threads_for(backend_name: str, torch_threads: int | None) -> int | None:
