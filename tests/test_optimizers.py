@@ -261,3 +261,15 @@ def test_a_killed_cem_and_dial_batch_resumes_bit_for_bit(tmp_path):
     resumed = run_episodes(cfg, episodes, checkpoint=checkpoint)
     for r, u in zip(resumed, uninterrupted):
         np.testing.assert_array_equal(r.trace["qpos"], u.trace["qpos"])
+
+
+@pytest.mark.gpu
+def test_mixed_optimizers_run_on_the_warp_backend():
+    if not torch.cuda.is_available():
+        pytest.skip("needs CUDA")
+    cfg = compose_config(["backend=warp", "max_steps=5", "mppi.num_samples=8", "mppi.horizon=10"])
+    specs = [EpisodeSpec(0), EpisodeSpec(0, None, OptimizerConfig("mppi_torch.optimizers.CEM")),
+             EpisodeSpec(0, sampler_config("normal"), OptimizerConfig("mppi_torch.optimizers.DIAL",
+                                                                      {"iterations": 2, "initial_iterations": 2}))]
+    for result in run_episodes(cfg, specs):
+        assert result.metrics.steps_run == 5 and np.all(np.isfinite(result.trace["qpos"]))
