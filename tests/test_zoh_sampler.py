@@ -1,3 +1,6 @@
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import torch
@@ -43,3 +46,22 @@ def test_sampler_zoh_runs_from_the_command_line_config():
     assert sampler_label(cfg.sampler) == "ZOH-k5"
     result = run_episodes(cfg, [0])[0]
     assert result.metrics.steps_run == 3 and np.all(np.isfinite(result.trace["ctrl"]))
+
+
+def test_zoh_is_known_by_name_in_a_fresh_interpreter():
+    # built-in names do not wait for their module to be imported by someone else
+    code = ("from mppi_torch.samplers import make_sampler; "
+            "print(make_sampler('zoh', 40, [0.1], [-1.0], [1.0], num_knots=4).label)")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "ZOH-k4"
+
+
+def test_an_unknown_name_lists_the_built_ins_and_says_how_a_plugin_is_named():
+    with pytest.raises(ValueError) as err:
+        make_sampler("no_such_sampler", 40, SIGMA, LOW, HIGH, num_knots=4)
+    message = str(err.value)
+    assert message.startswith("unknown sampler 'no_such_sampler'; choose one of [")
+    # other tests of this session may have defined samplers of their own: the built-ins are there
+    assert all(f"'{name}'" in message for name in ("bezier", "cubic", "linear", "normal", "zoh"))
+    assert message.endswith("or name a plug-in by its class path (their_pkg.module.StepSampler)")

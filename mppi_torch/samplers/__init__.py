@@ -2,8 +2,9 @@
 
 With the knot times fixed, every strategy is a linear map from K knot values to H controls,
 ``u = basis @ knots`` with ``basis`` an (H, K) matrix (`mppi_torch.samplers.bases`). A strategy is
-a leaf class of `Sampler` (`builtin` holds the paper's four); a config names its class by
-``_target_`` (conf/sampler/*.yaml), which `build_from_config` builds.
+a leaf class of `Sampler` (`builtin` holds the paper's four, `zoh` the zero-order hold; both are
+imported here, so their names are always known); a config names its class by ``_target_``
+(conf/sampler/*.yaml), which `build_from_config` builds.
 
 Shapes: B controllers, N samples, H horizon steps, K knots, m action dimensions.
 """
@@ -16,6 +17,7 @@ from .bases import (SPLINE_BOUNDARY_CONDITIONS, bezier_basis, check_horizon, che
                     knot_indices, linear_interp_basis)
 from .base import NOISE_SCALE_MODES, SampleBatch, Sampler, registered_samplers
 from .builtin import BezierSampler, CubicSplineSampler, LinearInterpSampler, NormalSampler
+from .zoh import ZOHSampler
 from .noise import (discrete_orthonormal_polynomials, knot_noise_factor, per_step_variance_ratio, polynomial_noise_spectrum,
                     variance_matching_scale)
 
@@ -34,7 +36,8 @@ def sampler_class(target: str) -> type[Sampler]:
     else:
         known = registered_samplers()
         if target not in known:
-            raise ValueError(f"unknown sampler {target!r}; choose one of {sorted(known)}")
+            raise ValueError(f"unknown sampler {target!r}; choose one of {sorted(known)}, or name a plug-in "
+                             "by its class path (their_pkg.module.StepSampler)")
         cls = known[target]
     if not (isinstance(cls, type) and issubclass(cls, Sampler)):
         raise ValueError(f"_target_={target!r} is not a subclass of mppi_torch.samplers.Sampler")
@@ -72,7 +75,7 @@ def build_from_config(config: Any, horizon: int, sigma: Sequence[float], u_min: 
 
 __all__ = [
     "BezierSampler", "CubicSplineSampler", "LinearInterpSampler", "NOISE_SCALE_MODES", "NormalSampler",
-    "SPLINE_BOUNDARY_CONDITIONS", "SampleBatch", "Sampler", "bezier_basis", "build_from_config", "check_horizon",
+    "SPLINE_BOUNDARY_CONDITIONS", "SampleBatch", "Sampler", "ZOHSampler", "bezier_basis", "build_from_config", "check_horizon",
     "check_knots", "cubic_spline_basis", "discrete_orthonormal_polynomials", "is_integer", "knot_indices",
     "knot_noise_factor", "linear_interp_basis", "make_sampler", "per_step_variance_ratio", "polynomial_noise_spectrum",
     "registered_samplers", "sampler_class", "variance_matching_scale",
