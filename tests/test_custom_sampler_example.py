@@ -1,11 +1,15 @@
 """The out-of-tree sampler example (examples/custom_sampler) installs as a package of its own and
-runs in a sweep beside a built-in sampler, from Hydra's config search path, into mppi-report."""
+runs in a sweep beside a built-in sampler, from Hydra's config search path, into mppi-report.
+
+It is installed as users get it, from a built wheel: an editable install or the source tree would
+read the YAML from the sources and hide a config the package does not ship."""
 
 import json
 import os
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -15,13 +19,20 @@ EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "custom_sampler"
 
 @pytest.fixture(scope="module")
 def installed_example(tmp_path_factory) -> dict:
-    """The environment of a process that has the example installed (into a folder of its own:
-    --target keeps the test environment as it was; --no-build-isolation builds it offline)."""
-    site, source = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("source") / "custom_sampler"
+    """The environment of a process that has the example's wheel installed (into a folder of its
+    own: --target keeps the test environment as it was; --no-build-isolation builds it offline)."""
+    site, dist = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("dist")
+    source = tmp_path_factory.mktemp("source") / "custom_sampler"
     shutil.copytree(EXAMPLE, source)  # the build writes beside the sources: not into the repository
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                    "--target", str(site), str(source)], check=True, capture_output=True, text=True)
-    assert (site / "mppi_bspline" / "conf" / "sampler" / "bspline.yaml").is_file()  # the config ships
+    pip = [sys.executable, "-m", "pip", "--no-cache-dir"]
+    subprocess.run([*pip, "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(dist), str(source)],
+                   check=True, capture_output=True, text=True)
+    (wheel,) = dist.glob("mppi_bspline-*.whl")
+    with zipfile.ZipFile(wheel) as archive:  # what a plug-in's wheel needs for Hydra's pkg:// search path
+        assert {"mppi_bspline/conf/__init__.py", "mppi_bspline/conf/sampler/bspline.yaml"} <= set(archive.namelist())
+    subprocess.run([*pip, "install", "-q", "--no-deps", "--target", str(site), str(wheel)],
+                   check=True, capture_output=True, text=True)
+    assert not (site / "mppi_bspline.egg-link").exists() and (site / "mppi_bspline" / "bspline.py").is_file()
     return {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
 
 
@@ -35,6 +46,7 @@ def test_a_plugin_sampler_sweeps_beside_cubic_and_reaches_the_report(installed_e
         cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=600,
     )
     assert run.returncode == 0, run.stderr
+    assert "is not available" not in run.stderr  # Hydra found the package's conf/ (it has an __init__.py)
     rows = [json.loads(p.read_text())[0] for p in sorted(sweep.glob("*/results.json"))]
     assert sorted((r["method"], r["sampler"], r["steps_run"]) for r in rows) == [
         ("BSpline-k6", "bspline", 15), ("CubicSpline-k4", "cubic", 15)]
