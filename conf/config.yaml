@@ -11,6 +11,7 @@ defaults:
   - _self_
   - method: null               # e.g. method=cubic_k8: the paper's named methods
   - experiment: null           # e.g. experiment=paper: a whole study
+  - override hydra/job_logging: stdout   # runs print their output; no (empty) app.log in every run folder
 
 # every other setting (seed, max_steps, mppi.*, disturbance.*) has its default in the typed schema,
 # mppi_torch/config.py (RunConfig); set it on the command line, e.g. mppi.num_samples=64

@@ -8,6 +8,7 @@ Composition lives in `mppi_torch.compose`, a job's run and its rows in `mppi_tor
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 import hydra
@@ -15,6 +16,10 @@ from omegaconf import DictConfig
 
 from .compose import CONF_DIR, config_groups, register_configs, to_run_config
 from .config import ConfigError, RunConfig, check_device_present, check_overrides
+from .interrupts import StopSignals
+
+# the process's SIGINT / SIGTERM requests while main() runs the jobs (jobs.execute reads it)
+STOP = StopSignals()
 
 
 def run_config_or_exit(cfg: DictConfig) -> RunConfig:
@@ -39,7 +44,12 @@ def _hydra_main(cfg: DictConfig) -> None:
     run = run_config_or_exit(cfg)
     hydra_cfg = HydraConfig.get()
     variant = variant_label(hydra_cfg.overrides.task, hydra_cfg.job.config.override_dirname.exclude_keys)
-    execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN, variant)
+    execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN, variant, STOP)
+
+
+def _one_line_warning(message, category, filename, lineno, line=None) -> str:
+    """A warning as one log line: what happened, not the source line that warned."""
+    return f"mppi-run: {category.__name__}: {message}\n"
 
 
 def main() -> None:
@@ -62,10 +72,21 @@ def main() -> None:
                 print(sweep_plan(args))
                 return
             check_sweep_configs(args, devices_present=True)
+        else:  # composed here, so that an invalid run leaves no run directory and Hydra's errors are one line
+            from .experiments import check_run_config
+
+            check_run_config(args)
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)
         sys.exit(2)
-    _hydra_main()
+    warnings.formatwarning = _one_line_warning
+    try:
+        with STOP:
+            _hydra_main()
+    except KeyboardInterrupt:  # a second signal while a control step was still running
+        print("mppi-run: stopped at once by a second signal; what the last periodic checkpoint saved is kept",
+              file=sys.stderr)
+        sys.exit(128 + (STOP.forced or 2))
 
 
 if __name__ == "__main__":

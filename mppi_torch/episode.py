@@ -12,6 +12,7 @@ import dataclasses
 import os
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
@@ -19,6 +20,7 @@ import torch
 
 from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save_checkpoint, set_generator_states
 from .config import RunConfig, SamplerConfig, check_device_present
+from .interrupts import Interrupted, StopSignals
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .mppi import MPPIConfig, MPPIController
 from .robots import CTRL_MAX, CTRL_MIN
@@ -285,6 +287,7 @@ def run_episodes(
     progress: Callable[[int, np.ndarray], None] | None = None,
     checkpoint: str | os.PathLike | None = None,
     checkpoint_every_s: float = 0.0,
+    stop: StopSignals | None = None,
 ) -> list[EpisodeResult]:
     """Run the episodes in lockstep (B = len(episodes)); one result (metrics + trace) each.
 
@@ -295,6 +298,8 @@ def run_episodes(
     checkpoint: a file to resume from if it holds this job's checkpoint (`mppi_torch.checkpoint`),
     and, when checkpoint_every_s > 0, to save the batch in flight to at most that often. The
     caller deletes it once the results are safely written.
+    stop: once it has a stop requested (a signal), the batch is saved to `checkpoint` (when
+    checkpoint_every_s > 0) at the end of the control step and `Interrupted` is raised.
     """
     check_device_present(cfg.backend.device)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
@@ -340,6 +345,11 @@ def run_episodes(
                     progress(step, loop.active)
                 if not loop.active.any():
                     break
+                if stop is not None and stop.requested:
+                    saved = checkpoint is not None and checkpoint_every_s > 0
+                    if saved:
+                        save_checkpoint(checkpoint, fingerprint, loop.capture(step + 1))
+                    raise Interrupted(stop.signum, step + 1, Path(checkpoint) if saved else None)
                 if checkpoint_every_s > 0 and time.monotonic() - last_save >= checkpoint_every_s:
                     save_checkpoint(checkpoint, fingerprint, loop.capture(step + 1))
                     last_save = time.monotonic()

@@ -209,6 +209,19 @@ def check_sweep_configs(overrides: Sequence[str], devices_present: bool = False)
     return len(_valid_sweep_jobs(overrides, devices_present))
 
 
+def check_run_config(overrides: Sequence[str]) -> None:
+    """Compose and validate the config of a single `mppi-run OVERRIDES` before Hydra starts the run:
+    ConfigError (one line) for an override Hydra refuses (an unknown group option, a value that will
+    not convert), an invalid value, a backend.device this machine lacks, or a sweep without -m."""
+    swept = [o.input_line for o in _parsed([o for o in overrides if not o.startswith("-")]) if o.is_sweep_override()]
+    if swept:
+        raise ConfigError(f"{' '.join(swept)} sweeps several values: run a sweep with -m (mppi-run -m ...)")
+    for _, result, _ in sweep_run_configs(overrides):
+        error = result if isinstance(result, ConfigError) else _device_error(result)
+        if error is not None:
+            raise error
+
+
 def _valid_sweep_jobs(overrides: Sequence[str], devices_present: bool) -> list[tuple[list[str], "RunConfig", Path]]:
     """sweep_run_configs' (job, RunConfig, run dir) of every job, or check_sweep_configs' ConfigError."""
     checked = list(sweep_run_configs(overrides))

@@ -1,0 +1,105 @@
+"""SIGINT (Ctrl-C) and SIGTERM (a scheduler's pre-emption) stop `mppi-run` cleanly: the episodes in
+flight are saved where checkpoints are on, one line says what is kept and how to continue, the exit
+code is 130 / 143, and the same command continues. Real processes, real signals, short episodes."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mppi_torch.interrupts import Interrupted, StopSignals
+
+# long enough that the signal lands while the episode runs (it stops within a control step)
+SHORT = ["max_steps=300", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1", "progress=false",
+         "save_trace=false"]
+
+
+def start(args, cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "mppi_torch.app", *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def signal_once_running(proc: subprocess.Popen, run_dir: Path, signum: int) -> tuple[str, str]:
+    """Send `signum` once the job has started (its config.yaml is written just before the episodes
+    run); returns the process's stdout and stderr."""
+    deadline = time.monotonic() + 300
+    while not (run_dir / "config.yaml").exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run ended before the signal: " + proc.communicate()[1]
+    os.kill(proc.pid, signum)
+    return proc.communicate(timeout=300)
+
+
+def rerun(args, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "mppi_torch.app", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=600)
+
+
+def assert_one_stop_line(stderr: str, signame: str) -> str:
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr, stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"mppi-run: stopped by {signame}; "), stderr
+    return lines[0]
+
+
+@pytest.mark.slow
+def test_sigint_saves_a_single_run_in_flight_and_the_named_rerun_continues(tmp_path):
+    run_dir = tmp_path / "run"
+    args = [*SHORT, "checkpoint_every_s=1000", f"hydra.run.dir={run_dir}"]
+    out, err = signal_once_running(proc := start(args, tmp_path), run_dir, signal.SIGINT)
+    assert proc.returncode == 130, err
+    line = assert_one_stop_line(err, "SIGINT")
+    assert f"the episodes in flight are saved in {run_dir / 'checkpoint.pt'}" in line
+    assert line.endswith(f"to continue, run the same command with hydra.run.dir={run_dir}")
+    assert (run_dir / "checkpoint.pt").is_file() and not (run_dir / "results.json").exists()
+
+    again = rerun(args, tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.count("continues from its checkpoint at control step") == 1
+    (row,) = json.loads((run_dir / "results.json").read_text())
+    assert row["steps_run"] == 300 or row["success"]
+    assert not (run_dir / "checkpoint.pt").exists()
+
+
+@pytest.mark.slow
+def test_sigterm_stops_a_sweep_in_its_first_job_and_the_same_command_finishes_it(tmp_path):
+    sweep = tmp_path / "sweep"
+    args = ["-m", "seed=0,1", *SHORT, "checkpoint_every_s=1000", f"hydra.sweep.dir={sweep}", "hydra.sweep.subdir=seed${seed}"]
+    first = sweep / "seed0"
+    out, err = signal_once_running(proc := start(args, tmp_path), first, signal.SIGTERM)
+    assert proc.returncode == 143, err
+    line = assert_one_stop_line(err, "SIGTERM")
+    assert line.endswith("run the same command again to continue (finished runs are skipped)")
+    assert (first / "checkpoint.pt").is_file() and not (sweep / "seed1").exists()
+
+    again = rerun(args, tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.count("continues from its checkpoint at control step") == 1
+    assert sorted(json.loads(p.read_text())[0]["seed"] for p in sweep.glob("*/results.json")) == [0, 1]
+
+
+@pytest.mark.slow
+def test_without_checkpoints_a_stop_says_the_run_is_not_kept(tmp_path):
+    run_dir = tmp_path / "run"
+    out, err = signal_once_running(proc := start([*SHORT, "checkpoint_every_s=0", f"hydra.run.dir={run_dir}"], tmp_path),
+                                   run_dir, signal.SIGTERM)
+    assert proc.returncode == 143, err
+    assert "control steps are not kept (checkpoint_every_s=0)" in assert_one_stop_line(err, "SIGTERM")
+    assert not (run_dir / "checkpoint.pt").exists() and not (run_dir / "results.json").exists()
+
+
+def test_a_stop_request_waits_for_the_step_and_a_second_signal_stops_at_once():
+    before = signal.getsignal(signal.SIGTERM)
+    with StopSignals() as stop:
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert stop.requested and stop.signum == signal.SIGTERM  # the process goes on
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+        assert stop.forced == signal.SIGINT
+    assert signal.getsignal(signal.SIGTERM) is before  # the previous handlers are back
+    assert Interrupted(signal.SIGINT, 5, None).exit_code == 130 and Interrupted(signal.SIGTERM, 5, None).exit_code == 143
