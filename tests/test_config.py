@@ -106,7 +106,7 @@ def run_cli(*args, cwd):
         (["backend=tpu"], "Available options in 'backend'"),
         # the named methods and experiments are groups with no default: a typo must not run the default
         (["method=cubic_k44"], "Available options in 'method'"),
-        (["experiment=papr"], "Available options in 'experiment'"),
+        (["experiment=papr"], "experiment='papr' is not in conf/experiment/; choose from ['correlation_batched', "),
         (["task=task_schema"], "Could not find 'task/task_schema'"),  # the typed schema is not a task
         (["sampler.num_knot=4"], "sampler has no 'num_knot'; its keys are ['_target_', 'noise_correlation', 'noise_mode', 'num_knots', 'params', 'sigma_scale']; did you mean 'sampler.num_knots'?"),
         (["-m", "mppi.horizn=40,44"], "mppi has no 'horizn'"),
@@ -121,6 +121,23 @@ def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
     assert proc.returncode != 0
     assert match in proc.stderr + proc.stdout
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        # Hydra's own errors, in the one-line form of ours
+        (["task=nope"], "In 'config': Could not find 'task/nope' Available options in 'task': big_box stairs walk_straight"),
+        (["seed=abc"], "Value 'abc' of type 'str' could not be converted to Integer full_key: seed"),
+        (["mppi.num_samples=0"], "mppi.num_samples N=0 must be an integer >= 1"),
+        (["seed=0,1"], "seed=0,1 sweeps several values: run a sweep with -m"),
+    ],
+)
+def test_an_invalid_single_run_is_one_line_with_exit_2_and_leaves_no_run_folder(args, needle, tmp_path):
+    from conftest import assert_one_line_cli_error
+
+    assert_one_line_cli_error(run_cli(*args, cwd=tmp_path), "mppi-run: invalid configuration: ", needle)
+    assert not list(tmp_path.iterdir())  # no runs/single/<day>/<run>/.hydra stub
 
 
 @pytest.mark.parametrize(
