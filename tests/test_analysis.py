@@ -402,6 +402,40 @@ def test_plots_written_non_empty(plot, tmp_path: Path):
         plot(s, tmp_path / "figs", task="big_box")
 
 
+def _crowded_summary() -> pd.DataFrame:
+    """Eight methods with long names at (nearly) one point: the labels must be placed apart."""
+    rows = [fail(4000, task="stairs", method=f"CubicSpline-k4 (planner=preset{i}, H=40)", seed=s,
+                 ms_per_iter_mean=10.0 + 0.01 * i, ms_per_iter_std=1.0) for i in range(8) for s in range(2)]
+    return summarize(pd.DataFrame(rows), n_boot=20)
+
+
+@pytest.mark.parametrize("draw", ["_draw_tradeoff", "_draw_pareto"])
+def test_point_labels_do_not_overlap_and_stay_in_the_axes(draw):
+    from mppi_torch.analysis import plots
+
+    summary = _crowded_summary()
+    extra = {"x_label": "ms"} if draw == "_draw_pareto" else {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "constrained_layout not applied"
+        fig = getattr(plots, draw)(summary, "stairs", plots._colours(summary), **extra)
+        fig.draw_without_rendering()
+    from matplotlib.text import Text
+
+    renderer = fig.canvas.get_renderer()
+    (ax,) = fig.axes
+    boxes = [Text.get_window_extent(t, renderer) for t in ax.texts]  # the text alone, not its leader line
+    assert len(boxes) == 8
+    assert not [(i, j) for i in range(8) for j in range(i) if boxes[i].overlaps(boxes[j])]
+    frame = ax.get_window_extent(renderer)
+    assert all(frame.x0 <= b.x0 and b.x1 <= frame.x1 + 1 for b in boxes)
+
+
+def test_a_radar_of_many_long_method_names_keeps_its_layout(tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        radar_plot(_crowded_summary(), tmp_path, task="stairs", formats=("png",))
+
+
 def test_import_has_no_side_effects():
     code = "import sys, mppi_torch.analysis; print('matplotlib' in sys.modules, 'pandas' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

@@ -79,6 +79,60 @@ def _nan0(x: float) -> float:
     return 0.0 if x is None or math.isnan(x) else float(x)
 
 
+def _label_points(ax: Any, points: Sequence[tuple[float, float]], texts: Sequence[str], colours: Sequence[Any],
+                  fontsize: float) -> None:
+    """Label each (x, y) data point beside it, the labels apart from each other and inside the axes.
+
+    Each label tries the point's right, then its left, at the point's height, then one label height
+    up or down, two, ... and takes the first place that overlaps no marker and no label placed before
+    it and stays in the axes (else its first place); a label moved off its point gets a thin leader
+    line. The
+    labels are placed after the constrained layout and take no part in it, so long ones cannot
+    squeeze the axes.
+    """
+    fig = ax.figure
+    fig.draw_without_rendering()  # fixes the axes' place: the labels are measured where they will be drawn
+    renderer = fig.canvas.get_renderer()
+    frame = ax.get_window_extent(renderer)
+    px_per_pt = fig.dpi / 72.0
+    gap = 5.0  # points between a point and its label
+    from matplotlib.transforms import Bbox
+
+    marker = 4.0 * px_per_pt  # half a marker's width
+    placed: list[Any] = [Bbox.from_extents(x - marker, y - marker, x + marker, y + marker)
+                         for x, y in ax.transData.transform(np.asarray(points, dtype=float).reshape(-1, 2))]
+    for i in sorted(range(len(points)), key=lambda i: (points[i][1], points[i][0])):  # bottom-up
+        probe = ax.annotate(texts[i], points[i], textcoords="offset points", xytext=(gap, gap), fontsize=fontsize)
+        box = probe.get_window_extent(renderer)
+        probe.remove()
+        step = box.height / px_per_pt + 1.0
+        sides = ((gap, "left"), (-gap, "right"))
+        places = [(dx, gap + k * step, ha) for k in _outwards(4 * len(points) + 2) for dx, ha in sides]
+
+        def box_at(dx: float, dy: float, ha: str):
+            shift_x = (dx - gap) * px_per_pt - (box.width + 2 * gap * px_per_pt if ha == "right" else 0.0)
+            return box.translated(shift_x, (dy - gap) * px_per_pt)
+
+        def free(place) -> bool:
+            b = box_at(*place)
+            inside = frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 and b.y1 <= frame.y1
+            return inside and not any(b.overlaps(other) for other in placed)
+
+        dx, dy, ha = next((place for place in places if free(place)), places[0])
+        placed.append(box_at(dx, dy, ha))
+        moved = abs(dy - gap) > 1e-9
+        label = ax.annotate(texts[i], points[i], textcoords="offset points", xytext=(dx, dy), ha=ha, fontsize=fontsize,
+                            color=colours[i], annotation_clip=False,
+                            arrowprops=dict(arrowstyle="-", color=colours[i], lw=0.5, alpha=0.6, shrinkA=0, shrinkB=3)
+                            if moved else None)
+        label.set_in_layout(False)
+
+
+def _outwards(count: int) -> list[int]:
+    """0, 1, -1, 2, -2, ...: label heights away from a point, nearest first (count of them)."""
+    return [0] + [k * sign for k in range(1, count) for sign in (1, -1)]
+
+
 def _ci_err(mean: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """Asymmetric error-bar lengths from CI bounds; undefined bounds give zero-length bars."""
     lower = np.nan_to_num(mean - low, nan=0.0).clip(min=0.0)
@@ -113,10 +167,15 @@ def _draw_radar(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Fi
     angles = np.linspace(0.0, 2.0 * np.pi, len(labels), endpoint=False)
     closed = np.append(angles, angles[0])
 
-    fig, ax = _new_figure(6.0, 6.6, projection="polar")
+    names = [shown_method(m) for m in rows["method"]]
+    widest = max((len(line) for name in names for line in name.splitlines()), default=0)
+    ncol = 3 if widest <= 24 else 2 if widest <= 36 else 1  # long method names in fewer legend columns
+    legend_lines = sum(max(len(name.splitlines()) for name in names[i:i + ncol]) for i in range(0, len(names), ncol))
+    # the legend sits below the radar: the figure grows with it, so the radar keeps its size
+    fig, ax = _new_figure(6.0, 6.0 + 0.2 * legend_lines, projection="polar")
     for i, method in enumerate(rows["method"]):
         values = np.array([speed[i], efficiency[i], success[i]])
-        ax.plot(closed, np.append(values, values[0]), color=colours[method], linewidth=2, label=shown_method(method))
+        ax.plot(closed, np.append(values, values[0]), color=colours[method], linewidth=2, label=names[i])
         ax.fill(closed, np.append(values, values[0]), color=colours[method], alpha=0.12)
     ax.set_xticks(angles, labels, fontsize=10)
     ax.tick_params(axis="x", pad=14)  # keep axis names clear of the outer ring
@@ -125,47 +184,41 @@ def _draw_radar(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Fi
     ax.set_ylim(0.0, 1.05)
     ax.set_yticks([0.25, 0.5, 0.75, 1.0], ["0.25", "0.5", "0.75", "1"], fontsize=8)
     ax.set_title(f"{task}: normalised performance", fontsize=12, pad=18)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=9, frameon=False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=ncol, fontsize=9, frameon=False)
     return fig
 
 
 def _draw_tradeoff(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
     fig, ax = _new_figure(7.0, 5.0)
-    for r in rows.itertuples(index=False):
-        if math.isnan(r.ms_mean) or math.isnan(r.steps_capped_mean):
-            continue
+    shown = [r for r in rows.itertuples(index=False) if not (math.isnan(r.ms_mean) or math.isnan(r.steps_capped_mean))]
+    for r in shown:
         ax.errorbar(
             r.ms_mean, r.steps_capped_mean, xerr=_nan0(r.ms_std), yerr=_nan0(r.steps_capped_std),
-            fmt="o", color=colours[r.method], capsize=4, markersize=8, label=shown_method(r.method),
+            fmt="o", color=colours[r.method], capsize=4, markersize=8,
         )
-        ax.annotate(f"{shown_method(r.method)} ({r.success_pct:.0f}%)", (r.ms_mean, r.steps_capped_mean),
-                    textcoords="offset points", xytext=(6, 6), fontsize=9)
     ax.set_xlabel("Time per MPPI iteration (ms), mean ± per-iteration std")
     ax.set_ylabel("Steps to goal (failures at cap), mean ± std")
     ax.set_title(f"{task}: computation vs convergence", fontsize=12)
     ax.grid(True, alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=9)
+    # each point is labelled in its colour (no legend: it would repeat the labels over the points)
+    _label_points(ax, [(r.ms_mean, r.steps_capped_mean) for r in shown],
+                  [f"{shown_method(r.method)} ({r.success_pct:.0f}%)" for r in shown], [colours[r.method] for r in shown], 8)
     return fig
 
 
 def _draw_pareto(rows: "pd.DataFrame", task: str, colours: dict[str, Any], *, x_label: str) -> "Figure":
     fig, ax = _new_figure(7.0, 5.0)
     shown = [r for r in rows.itertuples(index=False) if not (math.isnan(r.ms_mean) or math.isnan(r.success_pct))]
-    span = max((r.ms_mean for r in shown), default=1.0) - min((r.ms_mean for r in shown), default=0.0) or 1.0
-    stacked: dict[tuple, int] = {}  # points that (nearly) coincide get their labels one above the other
     for r in shown:
         yerr = _ci_err(np.array([r.success_pct]), np.array([r.success_ci_low]), np.array([r.success_ci_high]))
         ax.errorbar(r.ms_mean, r.success_pct, yerr=yerr, fmt="o", color=colours[r.method], capsize=4, markersize=7)
-        spot = (round(r.ms_mean / span * 20), round(r.success_pct / 5))
-        level = stacked[spot] = stacked.get(spot, -1) + 1
-        ax.annotate(shown_method(r.method), (r.ms_mean, r.success_pct), textcoords="offset points",
-                    xytext=(5, 4 + 9 * level), fontsize=7, color=colours[r.method])
     ax.set_xlabel(x_label)
     ax.set_ylabel("Success rate (%), 95% Wilson CI")
     ax.set_ylim(-5.0, 105.0)
     ax.set_title(f"{task}: success against computation", fontsize=12)
     ax.grid(True, alpha=0.3)
+    _label_points(ax, [(r.ms_mean, r.success_pct) for r in shown], [shown_method(r.method) for r in shown],
+                  [colours[r.method] for r in shown], 7)
     return fig
 
 
