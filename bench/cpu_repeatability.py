@@ -170,7 +170,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-steps", type=int, default=4000)
     parser.add_argument("--variants", default="native,torch_avx2,torch_default,numpy_x86v3,numpy_baseline,mkl_avx2,pinned")
-    parser.add_argument("--reference", type=Path, help="a directory of another machine's --out files (or one file: native's)")
+    parser.add_argument("--reference", type=Path,
+                        help="another machine's --out directory (each variant is compared with its file of the same "
+                             "name, else with native.json), or one such file")
     parser.add_argument("--out", type=Path, help="write each variant's fingerprints to OUT/<variant>.json")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -200,7 +202,9 @@ def main() -> None:
     def reference_of(name: str) -> list[dict] | None:
         if args.reference is None:
             return None
-        path = args.reference / f"{name}.json" if args.reference.is_dir() else args.reference
+        path = args.reference
+        if path.is_dir():
+            path = path / f"{name}.json" if (path / f"{name}.json").is_file() else path / "native.json"
         return json.loads(path.read_text())["fingerprints"] if path.is_file() else None
 
     summary = {

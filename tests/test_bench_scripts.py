@@ -71,3 +71,28 @@ def test_step_launches_counts_a_real_step_on_warps_cpu_device():
     assert result["per_newton_iteration"] == sum(result["per_iteration_kernels"].values()) >= 1
     assert result["launches_at_2_iterations"] == result["launches_at_1_iteration"] + result["per_newton_iteration"]
     assert result["outside_the_solver"] + 16 * result["per_newton_iteration"] == result["gpu_step_estimate"]
+
+
+def test_cpu_repeatability_bench_names_the_first_difference_between_kernel_choices(tmp_path):
+    result = bench_json("cpu_repeatability.py", "--task", "walk_straight", "--max-steps", "3",
+                        "--variants", "native,torch_default", "--out", str(tmp_path), "--reference", str(tmp_path))
+    native, default = result["variants"]["native"], result["variants"]["torch_default"]
+    assert native["steps_run"] == default["steps_run"] == 3 and default["torch_cpu_capability"] == "DEFAULT"
+    assert native["first_difference_from_reference"] is None  # compared with the file it has just written
+    # ATEN_CPU_CAPABILITY picks torch's kernels only: a first difference, if any, is in what torch computes
+    # (on an AVX2 CPU the softmax's weights), never in numpy's references or before MuJoCo got other controls
+    first = default["first_difference_from_native"]
+    assert first is None or first["quantity"] not in ("references", "rollout_states", "plant")
+
+
+def test_first_difference_is_the_earliest_step_then_the_earliest_quantity_of_the_iteration():
+    sys.path.insert(0, str(BENCH))
+    try:
+        from cpu_repeatability import first_difference
+    finally:
+        sys.path.remove(str(BENCH))
+    a = [{"costs": "1", "weights": "2"}, {"costs": "3", "weights": "4"}]
+    assert first_difference(a, a) is None
+    assert first_difference(a, [a[0], {"costs": "3", "weights": "5"}]) == {"step": 1, "quantity": "weights"}
+    assert first_difference(a, [{"costs": "0", "weights": "0"}, a[1]]) == {"step": 0, "quantity": "costs"}
+    assert first_difference(a, a[:1]) == {"step": 1, "quantity": "episode length"}
