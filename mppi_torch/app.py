@@ -72,7 +72,8 @@ def main() -> None:
                 print(sweep_plan(args))
                 return
             check_sweep_configs(args, devices_present=True)
-        else:  # composed here, so that an invalid run leaves no run directory and Hydra's errors are one line
+        elif not any(a.startswith("-") for a in args):  # Hydra's flags (--cfg job, --help, ...) are Hydra's
+            # composed here, so that an invalid run leaves no run directory and Hydra's errors are one line
             from .experiments import check_run_config
 
             check_run_config(args)

@@ -140,6 +140,12 @@ def test_an_invalid_single_run_is_one_line_with_exit_2_and_leaves_no_run_folder(
     assert not list(tmp_path.iterdir())  # no runs/single/<day>/<run>/.hydra stub
 
 
+def test_hydras_own_flags_still_reach_hydra(tmp_path):
+    proc = run_cli("--cfg", "job", "seed=3", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "\nseed: 3\n" in proc.stdout
+
+
 @pytest.mark.parametrize(
     "override",
     ["task=stairs", "method=cubic_k8", "experiment=paper", "task.noise_sigma.walk_fast=[0.1,0.2,0.2]", "hydra.launcher.n_jobs=2",
