@@ -209,7 +209,7 @@ def main() -> None:
 
     summary = {
         "cpu": cpu_name(), "cores": os.cpu_count(), "task": args.task, "method": args.method, "seed": args.seed,
-        "versions": runs[names[0]]["versions"], "variants": {},
+        "versions": {**runs[names[0]]["versions"], "numpy_version": runs[names[0]]["numpy"]}, "variants": {},
     }
     for name, run in runs.items():
         entry = {k: run[k] for k in ("success", "steps_to_goal", "steps_run", "ms_per_iter_mean", "torch_cpu_capability")}
