@@ -1,7 +1,8 @@
 """`mppi-run`: the Hydra entry point (conf groups task/, sampler/, backend/, method/, experiment/).
 
-With no arguments: walk_straight with CubicSpline-k4 on the CPU backend, one episode, a progress
-bar, metrics printed and written (with the resolved config) into the run directory under runs/.
+With no arguments: walk_straight with CubicSpline-k4 on the CPU backend, one episode, progress (a
+bar on a terminal), metrics printed and written (with the resolved config) into the run directory under
+runs/. SIGINT and SIGTERM stop it cleanly (`mppi_torch.interrupts`, `jobs.execute`).
 Composition lives in `mppi_torch.compose`, a job's run and its rows in `mppi_torch.jobs`.
 """
 
