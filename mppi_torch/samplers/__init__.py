@@ -26,13 +26,20 @@ def sampler_class(target: str) -> type[Sampler]:
     """The strategy class a config's ``_target_`` names ("mppi_torch.samplers.CubicSplineSampler",
     imported by Hydra's `get_class`), or a registered config name ("cubic"). ValueError otherwise."""
     if "." in target:
+        import logging
+
         from hydra.utils import get_class
 
+        # get_class logs a multi-line error of its own before it raises; the ValueError says it in one line
+        hydra_log = logging.getLogger("hydra.utils")
+        was_disabled, hydra_log.disabled = hydra_log.disabled, True
         try:
             cls = get_class(target)
         except Exception as err:  # ImportError, AttributeError, Hydra's wrapping of either
             raise ValueError(f"_target_={target!r} cannot be imported ({type(err).__name__}); a sampler class is named "
                              "by its module path in an installed package, e.g. mppi_torch.samplers.CubicSplineSampler") from None
+        finally:
+            hydra_log.disabled = was_disabled
     else:
         known = registered_samplers()
         if target not in known:
