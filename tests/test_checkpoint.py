@@ -63,6 +63,39 @@ def test_a_killed_batch_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
     assert resumed[0].metrics.ms_per_iter_mean == pytest.approx(trace["iter_ms"][~trace["timing_warmup"]].mean())
 
 
+def test_a_stop_request_saves_the_batch_at_the_step_and_the_resume_is_bit_for_bit(tmp_path):
+    import signal
+
+    from mppi_torch.interrupts import Interrupted, StopSignals
+
+    cfg = compose_config(OVERRIDES)
+    episodes = _episodes(cfg)
+    uninterrupted = run_episodes(cfg, episodes)
+    stop, checkpoint = StopSignals(), tmp_path / "checkpoint.pt"
+
+    def signal_at_step_5(step, active):
+        if step == 5:
+            stop.signum = signal.SIGTERM  # what the handler records when the signal arrives
+
+    with pytest.raises(Interrupted) as stopped:
+        run_episodes(cfg, episodes, progress=signal_at_step_5, checkpoint=checkpoint, checkpoint_every_s=1000.0, stop=stop)
+    assert (stopped.value.step, stopped.value.checkpoint, stopped.value.exit_code) == (6, checkpoint, 143)
+    assert load_checkpoint(checkpoint, job_fingerprint(cfg, episodes))["step"] == 6
+    _assert_same_episodes(run_episodes(cfg, episodes, checkpoint=checkpoint), uninterrupted)
+
+
+def test_a_finished_call_keeps_its_last_save_and_the_same_call_returns_the_same_episodes(tmp_path):
+    cfg = compose_config(OVERRIDES)
+    episodes, checkpoint = _episodes(cfg), tmp_path / "checkpoint.pt"
+    first = run_episodes(cfg, episodes, checkpoint=checkpoint, checkpoint_every_s=1e-9)
+    assert checkpoint.exists()  # the caller deletes it once the results are safe
+    seen = []
+    again = run_episodes(cfg, episodes, progress=lambda step, active: seen.append(step), checkpoint=checkpoint,
+                         checkpoint_every_s=1e-9)
+    assert seen == []  # saved after the last step: nothing is left to run
+    _assert_same_episodes(again, first)
+
+
 def test_a_checkpoint_of_another_job_is_ignored_with_a_warning(tmp_path):
     cfg = compose_config(OVERRIDES)
     other = compose_config(OVERRIDES + ["mppi.temperature=0.5"])
