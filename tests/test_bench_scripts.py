@@ -106,3 +106,28 @@ def test_contact_load_counts_the_rollouts_of_the_closed_loop_and_of_the_fixed_st
         # the robot stands or sits on its feet: some foot is down at every step, and the solver runs
         assert counts["foot_contacts"]["mean"] > 0 and counts["solver_iterations"]["mean"] >= 1
         assert len(counts["foot_contacts"]["by_horizon_quarter"]) == 4
+
+
+def test_cpu_repeatability_bench_names_the_first_difference_between_kernel_choices(tmp_path):
+    result = bench_json("cpu_repeatability.py", "--task", "walk_straight", "--max-steps", "3",
+                        "--variants", "native,torch_default", "--out", str(tmp_path), "--reference", str(tmp_path))
+    native, default = result["variants"]["native"], result["variants"]["torch_default"]
+    assert native["steps_run"] == default["steps_run"] == 3 and default["torch_cpu_capability"] == "DEFAULT"
+    assert native["first_difference_from_reference"] is None  # compared with the file it has just written
+    # ATEN_CPU_CAPABILITY picks torch's kernels only: a first difference, if any, is in what torch computes
+    # (on an AVX2 CPU the softmax's weights), never in numpy's references or before MuJoCo got other controls
+    first = default["first_difference_from_native"]
+    assert first is None or first["quantity"] not in ("references", "rollout_states", "plant")
+
+
+def test_first_difference_is_the_earliest_step_then_the_earliest_quantity_of_the_iteration():
+    sys.path.insert(0, str(BENCH))
+    try:
+        from cpu_repeatability import first_difference
+    finally:
+        sys.path.remove(str(BENCH))
+    a = [{"costs": "1", "weights": "2"}, {"costs": "3", "weights": "4"}]
+    assert first_difference(a, a) is None
+    assert first_difference(a, [a[0], {"costs": "3", "weights": "5"}]) == {"step": 1, "quantity": "weights"}
+    assert first_difference(a, [{"costs": "0", "weights": "0"}, a[1]]) == {"step": 0, "quantity": "costs"}
+    assert first_difference(a, a[:1]) == {"step": 1, "quantity": "episode length"}
