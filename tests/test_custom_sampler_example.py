@@ -29,7 +29,8 @@ def installed_example(tmp_path_factory) -> dict:
                    check=True, capture_output=True, text=True)
     (wheel,) = dist.glob("mppi_bspline-*.whl")
     with zipfile.ZipFile(wheel) as archive:  # what a plug-in's wheel needs for Hydra's pkg:// search path
-        assert {"mppi_bspline/conf/__init__.py", "mppi_bspline/conf/sampler/bspline.yaml"} <= set(archive.namelist())
+        assert {"mppi_bspline/conf/__init__.py", "mppi_bspline/conf/sampler/bspline.yaml",
+                "mppi_bspline/conf/optimizer/rank_mppi.yaml"} <= set(archive.namelist())
     subprocess.run([*pip, "install", "-q", "--no-deps", "--target", str(site), str(wheel)],
                    check=True, capture_output=True, text=True)
     assert not (site / "mppi_bspline.egg-link").exists() and (site / "mppi_bspline" / "bspline.py").is_file()
@@ -55,6 +56,26 @@ def test_a_plugin_sampler_sweeps_beside_cubic_and_reaches_the_report(installed_e
     assert report.returncode == 0, report.stderr
     tables = (tmp_path / "report" / "tables.md").read_text()
     assert "| BSpline-k6 |" in tables and "| CubicSpline-k4 |" in tables
+
+
+def test_a_plugin_optimizer_sweeps_beside_mppi_and_reaches_the_optimizer_table(installed_example, tmp_path):
+    sweep = tmp_path / "sweep"
+    run = subprocess.run(
+        [sys.executable, "-m", "mppi_torch.app", "-m", "hydra.searchpath=[pkg://mppi_bspline.conf]",
+         "optimizer=rank_mppi,mppi", "sampler=bspline,cubic", "max_steps=8", "mppi.num_samples=6", "progress=false",
+         "save_trace=false", f"hydra.sweep.dir={sweep}"],
+        cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    rows = [json.loads(p.read_text())[0] for p in sorted(sweep.glob("*/results.json"))]
+    assert sorted((r["method"], r["optimizer"]) for r in rows) == [
+        ("BSpline-k6", "mppi"), ("CubicSpline-k4", "mppi"), ("RankMPPI / BSpline-k6", "rank_mppi"),
+        ("RankMPPI / CubicSpline-k4", "rank_mppi")]
+    report = subprocess.run([sys.executable, "-m", "mppi_torch.analysis.report", str(sweep), "--out", str(tmp_path / "report")],
+                            cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=600)
+    assert report.returncode == 0, report.stderr
+    table = (tmp_path / "report" / "optimizers.md").read_text()
+    assert "| BSpline-k6 | rank_mppi |" in table and "| CubicSpline-k4 | mppi |" in table
 
 
 def test_an_unknown_sampler_target_is_one_line_naming_it(installed_example, tmp_path):
