@@ -50,12 +50,12 @@ def _setting(name: str, kind: str, key: str, default: Any = None, always: bool =
 _D = DisturbanceSettings
 COLUMNS: tuple[Column, ...] = (
     Column("task", "str", config_keys=("task",), identity=True, always=True),
-    Column("method", "str", config_keys=("method", "sampler", "batch_samplers"), identity=True, always=True),
+    Column("method", "str", config_keys=("method", "sampler", "batch", "batch_samplers"), identity=True, always=True),
     Column("variant", "str", always=True),
     Column("sampler", "str", config_keys=("sampler._target_",), always=True),
     # the update rule (conf/optimizer/); rows before it existed ran MPPI
-    Column("optimizer", "str", "mppi", config_keys=("optimizer", "optimizer._target_", "batch_optimizers"), identity=True,
-           always=True),
+    Column("optimizer", "str", "mppi", config_keys=("optimizer", "optimizer._target_", "optimizers", "batch_optimizers"),
+           identity=True, always=True),
     # sample-and-update rounds per control step, and the samples of each: N = iterations x samples
     Column("iterations", "int", 1, config_keys=("optimizer.params.iterations",)),
     Column("num_knots", "int", config_keys=("sampler.num_knots",), always=True),
@@ -91,7 +91,7 @@ COLUMNS: tuple[Column, ...] = (
     # the closed loop's latency (mppi_torch.realtime): its model ('off': the world waits for the planner),
     # where it comes from (a machine's bench, 'N steps', 'measured'), in control steps and in ms
     Column("realtime", "str", "off", config_keys=("realtime.latency",), identity=True),
-    Column("latency_source", "str", "", config_keys=("realtime.steps", "realtime.bench", "realtime.bench_backend",
+    Column("latency_source", "str", "", config_keys=("latency", "realtime.steps", "realtime.bench", "realtime.bench_backend",
                                                      "realtime.machine"), identity=True),
     _setting("latency_plan_from", "str", "realtime.plan_from", "predicted"),
     Column("latency_steps", "int", 0),
