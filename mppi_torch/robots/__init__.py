@@ -14,9 +14,9 @@ from mppi_torch.robots.go1 import (
     NV,
     THIGH_LENGTH,
     TOTAL_MASS,
-    bake_contact_override,
     build_go1,
 )
+from mppi_torch.robots.physics import bake_contact_override
 
 __all__ = [
     "CALF_LENGTH",

@@ -7,15 +7,7 @@ link lengths and inertial parameters. Generalised coordinates:
 * ``qvel`` (18,): trunk linear velocity (3), angular velocity (3), 12 joint rates
 * ``ctrl`` (12,): joint position targets, order :data:`JOINT_NAMES`
 
-Collision filtering (bitmasks, MuJoCo rule: collide iff
-``(contype_a & conaffinity_b) or (contype_b & conaffinity_a)``):
-
-* terrain (see :mod:`mppi_torch.scenes`): ``contype=1, conaffinity=2``
-* robot, ``self_collision=False``: ``contype=2, conaffinity=1`` -> hits terrain
-  (2 & 2, 1 & 1) but never itself (2 & 1 == 0)
-* robot, ``self_collision=True``: ``contype=3, conaffinity=3`` -> hits terrain
-  and itself (MuJoCo still drops parent/child pairs via its default
-  ``filterparent`` flag).
+Contact masks and the scene's options are applied by :func:`mppi_torch.robots.physics.finish_robot`.
 """
 
 from __future__ import annotations
@@ -24,6 +16,16 @@ from typing import Literal, Sequence
 
 import mujoco
 import numpy as np
+
+from mppi_torch.robots.physics import (
+    FOOT_SUFFIX,
+    TRUNK,
+    add_keyframe,
+    finish_robot,
+    set_options,
+    set_position_servo,
+    validate_options,
+)
 
 LEG_NAMES: tuple[str, ...] = ("FR", "FL", "RR", "RL")
 _JOINT_KINDS: tuple[str, ...] = ("hip", "thigh", "calf")
@@ -57,13 +59,6 @@ NQ = 19
 NV = 18
 NU = 12
 
-OVERRIDE_MODES = ("flag", "geoms")
-OVERRIDE_FRICTION = 1.0
-OVERRIDE_MARGIN = 0.0
-
-CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
-FOOT_CONDIMS = (1, 3, 4, 6)
-
 _TRUNK_MASS = 5.204
 _HIP_MASS = 0.68
 _THIGH_MASS = 1.009
@@ -85,21 +80,12 @@ def _is_front(leg: str) -> bool:
     return leg[0] == "F"
 
 
-def _set_robot_collision(geom: mujoco.MjsGeom, self_collision: bool) -> None:
-    """Apply the robot's collision bitmasks (see module docstring)."""
-    if self_collision:
-        geom.contype, geom.conaffinity = 3, 3
-    else:
-        geom.contype, geom.conaffinity = 2, 1
-
-
-def _add_link_geom(body: mujoco.MjsBody, self_collision: bool, **attrs) -> mujoco.MjsGeom:
+def _add_link_geom(body: mujoco.MjsBody, **attrs) -> mujoco.MjsGeom:
     """Non-foot collision geom: frictional-only contacts (condim 1) keep them cheap."""
     geom = body.add_geom(**attrs)
     geom.condim = 1
     geom.friction = [0.6, 0.005, 0.0001]
     geom.margin = 0.001
-    _set_robot_collision(geom, self_collision)
     return geom
 
 
@@ -134,10 +120,7 @@ def _add_joint(
     joint.frictionloss = 0.2
 
 
-def _add_leg(
-    trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], self_collision: bool,
-    foot_condim: int, angle_scale: float,
-) -> None:
+def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_scale: float) -> None:
     """Add hip -> thigh -> calf (+ foot) for one leg under ``trunk``.
 
     ``angle_scale`` converts our radians to the spec's compiler angle unit.
@@ -164,7 +147,6 @@ def _add_leg(
     _add_joint(thigh, f"{leg}_thigh_joint", (0.0, 1.0, 0.0), _THIGH_RANGE, damping=2.0, angle_scale=angle_scale)
     _add_link_geom(
         thigh,
-        self_collision,
         name=f"{leg}_thigh_collision",
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         size=[0.015, 0.0, 0.0],
@@ -181,7 +163,6 @@ def _add_leg(
     _add_joint(calf, f"{leg}_calf_joint", (0.0, 1.0, 0.0), _CALF_RANGE, damping=2.0, angle_scale=angle_scale)
     _add_link_geom(
         calf,
-        self_collision,
         name=f"{leg}_calf_collision",
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         size=[0.01, 0.0, 0.0],
@@ -189,105 +170,25 @@ def _add_leg(
     )
 
     foot = calf.add_geom(
-        name=f"{leg}_foot",
+        name=f"{leg}{FOOT_SUFFIX}",
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[FOOT_RADIUS, 0.0, 0.0],
         pos=[0.0, 0.0, -CALF_LENGTH],
     )
     foot.friction = [0.8, 0.02, 0.01]
-    foot.condim = foot_condim
     # priority 1 makes the foot's friction win over the terrain's in a contact.
     foot.priority = 1
     foot.margin = 0.001
-    _set_robot_collision(foot, self_collision)
-    calf.add_site(name=f"{leg}_foot", pos=[0.0, 0.0, -CALF_LENGTH], size=[0.005, 0.0, 0.0])
+    calf.add_site(name=f"{leg}{FOOT_SUFFIX}", pos=[0.0, 0.0, -CALF_LENGTH], size=[0.005, 0.0, 0.0])
 
 
 def _add_actuators(spec: mujoco.MjSpec, kp: float, kv: float) -> None:
     """Position servos as ``general`` actuators: force = kp*ctrl - kp*q - kv*qdot."""
     for leg in LEG_NAMES:
         for kind in _JOINT_KINDS:
-            act = spec.add_actuator(
-                name=f"{leg}_{kind}",
-                trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                target=f"{leg}_{kind}_joint",
-            )
-            act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
-            act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-            gain = np.zeros(10)
-            gain[0] = kp
-            act.gainprm = gain
-            bias = np.zeros(10)
-            bias[:3] = (0.0, -kp, -kv)
-            act.biasprm = bias
-            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.ctrlrange = list(_JOINT_RANGES[kind])
-            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
             limit = _FORCE_LIMITS[kind]
-            act.forcerange = [-limit, limit]
-
-
-def _add_keyframe(spec: mujoco.MjSpec, name: str, z: float, leg_q: Sequence[float]) -> None:
-    joints = list(leg_q) * 4
-    spec.add_key(
-        name=name,
-        qpos=[0.0, 0.0, z, 1.0, 0.0, 0.0, 0.0, *joints],
-        ctrl=joints,
-    )
-
-
-def bake_contact_override(
-    spec: mujoco.MjSpec,
-    solref: Sequence[float] = (0.02, 1.0),
-    friction: float = OVERRIDE_FRICTION,
-    margin: float = OVERRIDE_MARGIN,
-) -> None:
-    """Write override-style contact parameters into every geom already in ``spec``.
-
-    Equivalent to ``mjENBL_OVERRIDE`` with ``o_friction = (f, f, 0.005, 1e-4, 1e-4)``,
-    ``o_margin``, ``o_solref`` and default ``o_solimp``: with identical values on both
-    geoms, MuJoCo's max/solmix mixing returns those values for every pair. Unlike the
-    flag it is supported by MuJoCo Warp. Geoms added later are not affected; condim
-    and priority are kept.
-    """
-    for geom in spec.geoms:
-        geom.friction = [friction, 0.005, 0.0001]
-        geom.margin = margin
-        geom.gap = 0.0
-        geom.solref = list(solref)
-        geom.solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
-        if hasattr(geom, "solmix"):  # MuJoCo >= 4.1 has no solmix: equal values need no mixing weight
-            geom.solmix = 1.0
-
-
-def _validate(kp: float, kv: float, cone: str, impratio: float, timestep: float,
-              override_solref: Sequence[float], foot_condim: int, override_mode: str) -> None:
-    if override_mode not in OVERRIDE_MODES:
-        raise ValueError(f"override_mode={override_mode!r} is not valid; choose one of {OVERRIDE_MODES}")
-    if cone not in CONES:
-        raise ValueError(f"cone={cone!r} is not valid; choose one of {sorted(CONES)}")
-    if foot_condim not in FOOT_CONDIMS:
-        raise ValueError(f"foot_condim={foot_condim!r} is not valid; choose one of {FOOT_CONDIMS}")
-    if not kp > 0:
-        raise ValueError(f"kp={kp!r} must be > 0")
-    if not kv >= 0:
-        raise ValueError(f"kv={kv!r} must be >= 0")
-    if not impratio > 0:
-        raise ValueError(f"impratio={impratio!r} must be > 0")
-    if not timestep > 0:
-        raise ValueError(f"timestep={timestep!r} must be > 0")
-    if len(override_solref) != 2:
-        raise ValueError(f"override_solref={override_solref!r} must have 2 entries (timeconst, dampratio)")
-
-
-ROBOT_COLLISIONS = ("all", "feet")
-
-
-def _robot_geoms(body: mujoco.MjsBody):
-    """All geoms of a body and its descendants."""
-    yield from body.geoms
-    for child in body.bodies:
-        yield from _robot_geoms(child)
+            set_position_servo(spec.add_actuator(name=f"{leg}_{kind}"), f"{leg}_{kind}_joint", kp, kv,
+                               _JOINT_RANGES[kind], (-limit, limit))
 
 
 def build_go1(
@@ -322,6 +223,7 @@ def build_go1(
             before this call included (see :func:`bake_contact_override`).
         self_collision: let robot geoms collide with each other.
         foot_condim: contact dimensionality of the foot spheres (1, 3, 4 or 6).
+        robot_collision: "all", or "feet" (only the feet collide: a cheaper planning model).
 
     Returns:
         The same ``spec`` (or the new one). Compiles to nq=19, nv=18, nu=12;
@@ -330,31 +232,20 @@ def build_go1(
     Raises:
         ValueError: invalid option, or ``spec`` already has a body "trunk".
     """
-    _validate(kp, kv, cone, impratio, timestep, override_solref, foot_condim, override_mode)
+    validate_options(kp, kv, cone, impratio, timestep, override_solref, foot_condim, override_mode, robot_collision)
     if spec is None:
         spec = mujoco.MjSpec()
         spec.modelname = "go1"
         spec.compiler.degree = False
-    elif spec.body("trunk") is not None:
-        raise ValueError("spec already contains a body named 'trunk'; build_go1 adds one robot per spec")
+    elif spec.body(TRUNK) is not None:
+        raise ValueError(f"spec already contains a body named {TRUNK!r}; build_go1 adds one robot per spec")
 
     # MjSpec defaults to MJCF's angle="degree"; joint ranges are compiled in that
     # unit while keyframes and ctrlrange are always radians.
     angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
+    set_options(spec, cone, impratio, timestep, contact_override, override_mode, override_solref)
 
-    opt = spec.option
-    opt.timestep = timestep
-    opt.cone = CONES[cone]
-    opt.impratio = impratio
-    opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
-    if contact_override and override_mode == "flag":
-        opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_OVERRIDE)
-        opt.o_solref = list(override_solref)
-        # Spelled out (these are MuJoCo's defaults) because the planner relies on them.
-        opt.o_margin = OVERRIDE_MARGIN
-        opt.o_friction = [OVERRIDE_FRICTION, OVERRIDE_FRICTION, 0.005, 0.0001, 0.0001]
-
-    trunk = spec.worldbody.add_body(name="trunk", pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
+    trunk = spec.worldbody.add_body(name=TRUNK, pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
     trunk.add_freejoint(name="root")
     _set_inertial(
         trunk,
@@ -363,32 +254,18 @@ def build_go1(
         (0.0716565, 0.0630105, 0.0168101),
         quat=(-0.00342088, 0.705204, 0.000106698, 0.708996),
     )
+    _add_link_geom(trunk, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057])
     _add_link_geom(
-        trunk, self_collision, name="trunk_collision",
-        type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057],
-    )
-    _add_link_geom(
-        trunk, self_collision, name="head_collision",
-        type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
+        trunk, name="head_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
     )
     trunk.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.0, 0.0])
 
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
-        _add_leg(trunk, leg, hip_pos, self_collision, foot_condim, angle_scale)
+        _add_leg(trunk, leg, hip_pos, angle_scale)
 
-    if robot_collision not in ROBOT_COLLISIONS:
-        raise ValueError(f"robot_collision={robot_collision!r} is not valid; choose one of {ROBOT_COLLISIONS}")
-    if robot_collision == "feet":
-        # a cheaper planning model: each geom-type pair in a model is its own collision kernel
-        # on the GPU, and with only the feet colliding just sphere-plane / sphere-box remain
-        for geom in _robot_geoms(trunk):
-            if not geom.name.endswith("_foot"):
-                geom.contype, geom.conaffinity = 0, 0
-
-    if contact_override and override_mode == "geoms":
-        bake_contact_override(spec, override_solref)
-
+    finish_robot(spec, self_collision=self_collision, foot_condim=foot_condim, robot_collision=robot_collision,
+                 contact_override=contact_override, override_mode=override_mode, override_solref=override_solref)
     _add_actuators(spec, kp, kv)
-    _add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
-    _add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)
+    add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
+    add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)
     return spec
