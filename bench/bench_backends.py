@@ -39,6 +39,7 @@ import numpy as np
 import torch
 from mujoco import rollout as mj_rollout
 
+from mppi_torch.config import build_robot
 from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
@@ -93,7 +94,7 @@ def step_kernels(backend) -> dict | None:
 def bench_point(cfg, backend_name: str, variant: str, N: int, H: int, repeats: int, eager_max: int,
                 with_kernel_names: bool = False) -> dict:
     model_cfg = dataclasses.replace(cfg.task.planner_model, **VARIANTS[variant])
-    model = build_model(cfg.task.terrain, model_cfg)
+    model = build_model(cfg.task.terrain, model_cfg, build_robot(cfg.robot))
     device = "cuda" if backend_name == "warp" and torch.cuda.is_available() else "cpu"  # warp on CPU: a smoke run
     dtype = torch.float32 if backend_name == "warp" else torch.float64
     like = dict(device=device, dtype=dtype)

@@ -23,6 +23,7 @@ import numpy as np
 import torch
 from mujoco import rollout as mj_rollout
 
+from mppi_torch.config import build_robot
 from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_sampler
 from mppi_torch.mppi import MPPIConfig, MPPIController
@@ -45,7 +46,7 @@ def main() -> None:
     args = parser.parse_args()
 
     cfg = compose_config([f"task={args.task}", f"sampler={args.sampler}", f"mppi.num_samples={args.samples}", f"mppi.horizon={args.horizon}"])
-    model = build_model(cfg.task.terrain, cfg.task.planner_model)
+    model = build_model(cfg.task.terrain, cfg.task.planner_model, build_robot(cfg.robot))
     N, H, m = args.samples, args.horizon, model.nu
     start = full_state_template(model, "home")
     qpos0 = torch.tensor(start[1 : 1 + model.nq])[None]
@@ -59,7 +60,7 @@ def main() -> None:
     init = np.tile(start, (N, 1))
     state = np.empty((N, H, start.shape[0]))
     backend = CpuRolloutBackend(model, args.nthread)
-    tracker = WaypointTracker(cfg.task, 1)
+    tracker = WaypointTracker(cfg.task, 1, build_robot(cfg.robot))
     refs = tracker.references(qpos0.numpy(), H)
     cost = LocomotionCost(cfg.task.cost, 1, H)
     cost.set_reference(*(torch.as_tensor(refs[k]) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))

@@ -24,6 +24,7 @@ import torch
 from rollout_inputs import rollout_inputs
 from timing import keep_warp_logs_off_stdout, median_seconds
 
+from mppi_torch.config import build_robot
 from mppi_torch.compose import compose_config
 from mppi_torch.sim.models import build_model
 
@@ -37,7 +38,7 @@ class TaskRollout:
         from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 
         cfg = compose_config([f"task={task}"])
-        model = build_model(cfg.task.terrain, cfg.task.planner_model)
+        model = build_model(cfg.task.terrain, cfg.task.planner_model, build_robot(cfg.robot))
         like = dict(device=device, dtype=torch.float32)
         self.qpos0, self.qvel0, controls, self.cost = rollout_inputs(cfg, model, B, N, H, like)
         self.controls = torch.tensor(controls, **like)

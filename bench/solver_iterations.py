@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 import torch
 
+from mppi_torch.config import build_robot
 from mppi_torch.compose import compose_config
 from mppi_torch.episode import build_sampler
 from mppi_torch.sim.models import build_model
@@ -77,7 +78,7 @@ def main() -> None:
 
     results = {"task": args.task, "samples": args.samples, "horizon": args.horizon, "states": steps.tolist(), "variants": {}}
     reference_final = {}
-    base_model = build_model(cfg.task.terrain, cfg.task.planner_model)
+    base_model = build_model(cfg.task.terrain, cfg.task.planner_model, build_robot(cfg.robot))
     for variant in args.variants.split(";"):
         model = copy.deepcopy(base_model)
         for assignment in [] if variant == "default" else variant.split(","):

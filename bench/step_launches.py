@@ -27,6 +27,7 @@ from collections import Counter
 
 import torch
 
+from mppi_torch.config import build_robot
 from mppi_torch.compose import compose_config
 from mppi_torch.sim.models import build_model
 from mppi_torch.versions import installed_versions
@@ -68,7 +69,7 @@ def main() -> None:
     from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
 
     cfg = compose_config([f"task={args.task}"])
-    model = build_model(cfg.task.terrain, cfg.task.planner_model)
+    model = build_model(cfg.task.terrain, cfg.task.planner_model, build_robot(cfg.robot))
     like = dict(device="cpu", dtype=torch.float32)
     qpos0, qvel0, controls, cost = rollout_inputs(cfg, model, 1, args.samples, args.horizon, like)
     backend = WarpRolloutBackend(model, 1, args.samples, args.horizon, device="cpu")

@@ -5,6 +5,7 @@ defaults:
   - run_schema
   - run_dirnames             # hydra.job.config.override_dirname.exclude_keys (mppi_torch.rows)
   - task: walk_straight
+  - robot: go1              # conf/robot/: go1, go2, mjcf (robot.path=FILE.xml robot.map=MAP.yaml)
   - sampler: cubic
   - backend: cpu
   - planner: task             # planning-model preset (conf/planner/): task = the task's own physics

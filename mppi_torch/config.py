@@ -71,8 +71,9 @@ class ModelConfig:
 
     cone: str = "pyramidal"
     impratio: float = 100.0
-    kp: float = 55.0
-    kv: float = 3.0
+    # position-servo gains (N m/rad, N m s/rad); None: the robot's (its model's servos)
+    kp: Optional[float] = None
+    kv: Optional[float] = None
     timestep: float = 0.01
     contact_override: bool = False  # MuJoCo's enableflags override: friction 1, margin 0
     override_solref: List[float] = field(default_factory=lambda: [0.02, 1.0])
@@ -111,7 +112,7 @@ class TerrainConfig:
     The built-in kinds' parameters are typed fields here, each one required by its kind and an
     error under another (validate_run_config names it); a kind registered by a user reads its own
     parameters from the open ``params`` mapping. ``name`` names the compiled MjModel
-    ``go1_<name>`` (default: the kind).
+    ``<robot>_<name>`` (default: the kind).
     """
 
     kind: str = "flat"
@@ -145,22 +146,123 @@ def paper_terrain(scene: str) -> "TerrainConfig":
 
 
 @dataclass
+class GaitConfig:
+    """One gait's reference parameters (mppi_torch.gait.GaitParams), in a robot's YAML."""
+
+    period_s: float = MISSING  # s, one cycle
+    duty_factor: float = MISSING  # stance fraction of the cycle
+    swing_height: float = MISSING  # m, foot apex above the stance height
+    step_velocity: float = MISSING  # m/s the stance feet move back at
+    pair_phase_offset: float = 0.5  # cycles between the FR+RL and FL+RR pairs
+    stand_height: Optional[float] = None  # m; None: the robot's stand_height
+
+
+@dataclass
+class FootConfig:
+    """Where an MJCF's foot is: one of a site, a geom (its centre), or a body plus an offset in its frame."""
+
+    site: Optional[str] = None
+    geom: Optional[str] = None
+    body: Optional[str] = None
+    offset: Optional[List[float]] = None  # m, with body
+
+
+@dataclass
+class LegConfig:
+    """One leg of an MJCF: its joints (hip/abduction, thigh, calf), their actuators, its foot."""
+
+    joints: List[str] = MISSING
+    actuators: Optional[List[str]] = None  # None: the one actuator driving each joint
+    foot: FootConfig = field(default_factory=FootConfig)
+
+
+@dataclass
+class RobotConfig:
+    """The robot (conf/robot/NAME.yaml, mppi_torch.robots): a model and what a model cannot say.
+
+    The control limits, servo gains and link lengths are read from the model; its YAML gives the
+    standing height, the gaits, the knot noise, the start keyframe and the initial nominal. An
+    MJCF robot (``model: mjcf``) reads ``path``; its ``legs`` (or those of the YAML ``map`` names,
+    which fills the fields left unset here) map the file's joints and feet onto the legs.
+    """
+
+    name: str = MISSING  # the result rows' robot column
+    model: str = MISSING  # "go1", "go2" (built in), "mjcf" (robot.path) or module.function (a builder)
+    path: Optional[str] = None  # model mjcf: the MJCF file
+    map: Optional[str] = None  # model mjcf: a YAML of these fields (legs, gaits, ...) for the file
+    trunk: Optional[str] = None  # model mjcf: the floating base body (None: the free joint's)
+    legs: Dict[str, LegConfig] = field(default_factory=dict)  # model mjcf: FL, FR, RL, RR (left out: FL_hip_joint, ...)
+    servo_gains: Optional[List[float]] = None  # model mjcf: [kp, kv] of the servos (needed for torque motors)
+    stand_height: Optional[float] = None  # m, foot below the abduction joints while standing
+    start_keyframe: Optional[str] = None
+    initial_nominal: Optional[List[float]] = None  # one leg's hip, thigh, calf (rad); the hip mirrored on the right
+    gaits: Dict[str, GaitConfig] = field(default_factory=dict)
+    noise_sigma: Dict[str, List[float]] = field(default_factory=dict)  # gait -> knot noise, hip, thigh, calf
+
+
+DEFAULT_ROBOT = "go1"  # conf/robot/<name>.yaml of a run that names none (and of runs from before robots)
+
+
+def robot_config(name: str = DEFAULT_ROBOT) -> RobotConfig:
+    """The RobotConfig of conf/robot/NAME.yaml."""
+    from omegaconf import OmegaConf
+
+    path = CONF_DIR / "robot" / f"{name}.yaml"
+    if not path.is_file():
+        raise ConfigError(f"robot={name!r}; valid: {sorted(p.stem for p in path.parent.glob('*.yaml'))}")
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(RobotConfig), OmegaConf.load(path)))
+
+
+def with_robot_map(robot: RobotConfig) -> RobotConfig:
+    """``robot`` with the fields it leaves unset filled from the YAML its ``map`` names (a relative
+    ``path`` there is relative to that YAML); ``robot`` itself when it names none."""
+    from omegaconf import OmegaConf
+
+    if not robot.map:
+        return robot
+    path = Path(robot.map)
+    if not path.is_file():
+        raise ConfigError(f"robot.map={robot.map!r}: no such file")
+    try:
+        mapped = OmegaConf.merge(OmegaConf.structured(RobotConfig), OmegaConf.load(path))
+    except Exception as err:  # omegaconf's validation errors: an unknown key, a wrong type
+        raise ConfigError(f"robot.map={robot.map!r}: {str(err).splitlines()[0]}") from None
+    if mapped.path and not Path(mapped.path).is_absolute():
+        mapped.path = str(path.parent / mapped.path)
+    given = OmegaConf.to_container(OmegaConf.structured(robot))
+    given = {k: v for k, v in given.items() if v not in (None, {}, []) and k != "map"}
+    merged = OmegaConf.to_object(OmegaConf.merge(mapped, given))
+    merged.map = None
+    return merged
+
+
+def build_robot(robot: RobotConfig | None = None) -> Any:
+    """The `mppi_torch.robots.Robot` of a robot config (default: conf/robot/go1.yaml's), made once;
+    ConfigError naming the bad value (``robot.legs.FL.joints: ...``)."""
+    from .robots import make_robot
+
+    robot = with_robot_map(robot if robot is not None else robot_config())
+    try:
+        return make_robot(robot)
+    except ValueError as err:
+        raise ConfigError(f"robot.{err}") from None
+
+
+@dataclass
 class TaskConfig:
     name: str = MISSING
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     waypoints: List[WaypointConfig] = MISSING
+    # the standing height (m, robot.stand_height) the waypoints' heights are written for: a robot
+    # standing taller moves every waypoint up by the difference. None: the heights hold for any robot
+    waypoint_stand_height: Optional[float] = None
     cost: CostWeightsConfig = field(default_factory=CostWeightsConfig)
-    # per-gait joint noise (hip, thigh, calf), repeated for the four legs
-    noise_sigma: Dict[str, List[float]] = field(
-        default_factory=lambda: {
-            "in_place": [0.06, 0.1, 0.1],
-            "walk": [0.06, 0.1, 0.1],
-            "walk_fast": [0.06, 0.1, 0.1],
-            "trot": [0.06, 0.2, 0.2],
-        }
+    # per-gait joint noise (hip, thigh, calf, repeated for the four legs; or 12 values); None: the robot's
+    noise_sigma: Dict[str, Optional[List[float]]] = field(
+        default_factory=lambda: {"in_place": None, "walk": None, "walk_fast": None, "trot": None}
     )
-    initial_nominal: List[float] = field(default_factory=lambda: [-0.3, 1.34, -2.83, 0.3, 1.34, -2.83] * 2)
-    start_keyframe: str = "sit"
+    initial_nominal: Optional[List[float]] = None  # 3 (every leg) or 12 values, joint order; None: the robot's
+    start_keyframe: Optional[str] = None  # None: the robot's
     orientation_pitch: bool = True  # the reference points the trunk at the goal in yaw and pitch
     orientation_min_distance: float = 0.1  # closer than this the reference orientation is upright
     fall_tilt_deg: float = 60.0
@@ -295,6 +397,7 @@ class DisturbanceSettings:
 @dataclass
 class RunConfig:
     task: TaskConfig = MISSING
+    robot: RobotConfig = MISSING
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     backend: BackendConfig = field(default_factory=BackendConfig)
     mppi: MPPISettings = field(default_factory=MPPISettings)
@@ -390,8 +493,6 @@ def _check_sampler(key: str, s: Any, horizon: int) -> None:
 
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
-    from .gait import GAITS
-
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi
     try:
@@ -415,19 +516,27 @@ def validate_run_config(cfg: Any) -> None:
     _check_device(b.device)
 
     t = cfg.task
+    robot = build_robot(cfg.robot)
     _check_terrain(t.terrain)
     _check(len(t.waypoints) >= 1, "task.waypoints must hold at least one waypoint")
+    sigmas = {**robot.noise_sigma, **{g: v for g, v in t.noise_sigma.items() if v is not None}}
     for i, wp in enumerate(t.waypoints):
         _check(len(wp.position) == 3, f"task.waypoints[{i}].position={list(wp.position)} must have 3 values")
         _check(len(wp.cmd_vel) == 2, f"task.waypoints[{i}].cmd_vel={list(wp.cmd_vel)} must have 2 values (vx, vy)")
-        _check(wp.gait in GAITS, f"task.waypoints[{i}].gait={wp.gait!r}; valid: {sorted(GAITS)}")
-        _check(wp.gait in t.noise_sigma, f"task.noise_sigma has no entry for gait {wp.gait!r} (has {sorted(t.noise_sigma)})")
+        _check(wp.gait in robot.gaits,
+               f"task.waypoints[{i}].gait={wp.gait!r}; valid: {sorted(robot.gaits)} (robot {robot.name}'s gaits)")
+        _check(wp.gait in sigmas, f"task.noise_sigma has no entry for gait {wp.gait!r} (has {sorted(sigmas)})")
         _check(wp.wait_steps >= 0, f"task.waypoints[{i}].wait_steps={wp.wait_steps} must be >= 0")
         _check(wp.threshold > 0, f"task.waypoints[{i}].threshold={wp.threshold} must be > 0")
     for gait, sigma in t.noise_sigma.items():
+        if sigma is None:
+            continue
         _check(len(sigma) in (3, 12), f"task.noise_sigma.{gait} must have 3 (hip, thigh, calf) or 12 values, got {len(sigma)}")
         _check(all(v >= 0 for v in sigma), f"task.noise_sigma.{gait}={list(sigma)}: sigma must be >= 0")
-    _check(len(t.initial_nominal) in (3, 12), f"task.initial_nominal must have 3 or 12 values, got {len(t.initial_nominal)}")
+    _check(t.initial_nominal is None or len(t.initial_nominal) in (3, 12),
+           f"task.initial_nominal must have 3 or 12 values (or null: the robot's), got {t.initial_nominal}")
+    _check(t.waypoint_stand_height is None or t.waypoint_stand_height > 0,
+           f"task.waypoint_stand_height={t.waypoint_stand_height} must be > 0 (m), or null")
     for which in ("planner_model", "plant_model"):
         model = getattr(t, which)
         _check(model.cone in CONES, f"task.{which}.cone={model.cone!r}; valid: {list(CONES)}")
@@ -448,7 +557,8 @@ def validate_run_config(cfg: Any) -> None:
         for key in ("foot_condim", "terrain_condim"):
             value = getattr(model, key)
             _check(value is None or value in CONDIMS, f"task.{which}.{key}={value}; valid: {list(CONDIMS)} (or null: 3)")
-        _check(model.kp > 0 and model.kv >= 0, f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0")
+        _check((model.kp is None or model.kp > 0) and (model.kv is None or model.kv >= 0),
+               f"task.{which}: kp={model.kp} must be > 0 and kv={model.kv} >= 0 (or null: the robot's)")
     for i, sc in enumerate(cfg.batch_samplers):
         _check_sampler(f"batch_samplers[{i}]", sc, m.horizon)
     d = cfg.disturbance

@@ -12,23 +12,26 @@ import dataclasses
 import os
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 import torch
 
 from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save_checkpoint, set_generator_states
-from .config import RunConfig, SamplerConfig, check_device_present
+from .config import RunConfig, SamplerConfig, build_robot, check_device_present
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .mppi import MPPIConfig, MPPIController
-from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, build_from_config, sampler_class
 from .sim.base import Plant, RolloutBackend
 from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.disturbances import DisturbanceConfig, DisturbedPlant, perturb_plant_model
 from .sim.models import build_model
 from .tasks.cost import LocomotionCost
+from .tasks.on_robot import task_for_robot
 from .tasks.tracker import WaypointTracker
+
+if TYPE_CHECKING:
+    from .robots import Robot
 
 DTYPES = {"float32": torch.float32, "float64": torch.float64}
 
@@ -49,11 +52,19 @@ class EpisodeSpec:
     sampler: SamplerConfig | None = None  # None: the run config's sampler
 
 
+def on_robot(cfg: RunConfig) -> tuple[RunConfig, "Robot"]:
+    """The run's robot, and the run config with its task as a run on that robot reads it
+    (`task_for_robot`: the robot's noise, nominal, keyframe and standing height filled in)."""
+    robot = build_robot(cfg.robot)
+    return dataclasses.replace(cfg, task=task_for_robot(cfg.task, robot)), robot
+
+
 def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> Sampler:
-    """A sampler with the first waypoint's gait noise and the Go1 actuator limits."""
+    """A sampler with the first waypoint's gait noise and the robot's control limits."""
+    cfg, robot = on_robot(cfg)
     first_gait = cfg.task.waypoints[0].gait
-    sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), len(CTRL_MIN))
-    sampler = build_from_config(sampler_cfg or cfg.sampler, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX)
+    sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), robot.action_dim)
+    sampler = build_from_config(sampler_cfg or cfg.sampler, cfg.mppi.horizon, sigma, robot.ctrl_min, robot.ctrl_max)
     return sampler.to(device=cfg.backend.device, dtype=DTYPES[cfg.backend.dtype])
 
 
@@ -98,7 +109,8 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
     The plant steps `planner dt / plant dt` times per control step, carries the configured
     disturbances (model changes, pushes from per-episode streams of `seeds`, action delay).
     """
-    planner = build_model(cfg.task.terrain, cfg.task.planner_model)
+    cfg, robot = on_robot(cfg)
+    planner = build_model(cfg.task.terrain, cfg.task.planner_model, robot)
     plant_model = build_plant_model(cfg)
     substeps = round(cfg.task.control_period / cfg.task.plant_model.timestep)
     if cfg.backend.name == "cpu":
@@ -128,7 +140,7 @@ def _disturbance(cfg: RunConfig) -> DisturbanceConfig:
 
 def build_plant_model(cfg: RunConfig):
     """The plant's MjModel: the task's plant_model physics with the model-level disturbances."""
-    return perturb_plant_model(build_model(cfg.task.terrain, cfg.task.plant_model), _disturbance(cfg))
+    return perturb_plant_model(build_model(cfg.task.terrain, cfg.task.plant_model, build_robot(cfg.robot)), _disturbance(cfg))
 
 
 @dataclass
@@ -297,6 +309,7 @@ def run_episodes(
     caller deletes it once the results are safely written.
     """
     check_device_present(cfg.backend.device)
+    cfg, robot = on_robot(cfg)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
     if B == 0:
@@ -304,14 +317,14 @@ def run_episodes(
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]
     like = dict(device=device, dtype=dtype)
     owns = backend is None
-    H, m, N = cfg.mppi.horizon, len(CTRL_MIN), cfg.mppi.num_samples
+    H, m, N = cfg.mppi.horizon, robot.action_dim, cfg.mppi.num_samples
     with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
         if owns:
             backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes])
         groups = _controller_groups(cfg, episodes, like)
         planner = _Planner(groups, backend, LocomotionCost(cfg.task.cost, B, H, **like), torch.empty(B, N, H, m, **like),
                            torch.empty(B, m, **like), like, cfg.task.plan_steps_per_control)
-        tracker = WaypointTracker(cfg.task, B)
+        tracker = WaypointTracker(cfg.task, B, robot)
         plant.reset()
 
     T = cfg.max_steps

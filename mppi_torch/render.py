@@ -314,6 +314,10 @@ def load_run_config(run_dir: Path) -> "RunConfig":
         from .config import paper_terrain
 
         task.terrain = OmegaConf.structured(paper_terrain(task.pop("scene")))
+    if "robot" not in loaded:  # written before robots were config: every run was the Go1's
+        from .config import robot_config
+
+        loaded.robot = OmegaConf.structured(robot_config())
     return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(RunConfig), loaded))
 
 
@@ -369,10 +373,14 @@ def render_episode(
     if not rate > 0:
         raise ValueError(f"fps must be > 0, got {fps!r}")
     gl_context_class()  # before build_model imports mujoco, which reads MUJOCO_GL at import
+    from .config import build_robot
     from .sim.models import build_model
+    from .tasks.on_robot import task_for_robot
 
-    model = build_model(cfg.task.terrain, cfg.task.plant_model)
-    goals = np.array([list(w.position) for w in cfg.task.waypoints], dtype=np.float64)  # (W, 3)
+    robot = build_robot(cfg.robot)
+    task = task_for_robot(cfg.task, robot)  # the goals where the robot's run had them
+    model = build_model(task.terrain, task.plant_model, robot)
+    goals = np.array([list(w.position) for w in task.waypoints], dtype=np.float64)  # (W, 3)
     target.parent.mkdir(parents=True, exist_ok=True)
     with FrameRenderer(model, width, height, camera, shadows=shadows, goals=goals) as renderer:
         frames = replay_frames(renderer, qpos, stride)

@@ -14,7 +14,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Sequence
 
-from .config import BOOKKEEPING_KEYS, DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig, contact_solref_label
+from .config import (
+    BOOKKEEPING_KEYS,
+    DEFAULT_ROBOT,
+    DisturbanceSettings,
+    ModelConfig,
+    MPPISettings,
+    SamplerConfig,
+    contact_solref_label,
+)
 from .labels import qualifier, sampler_label, with_qualifiers
 from .versions import VERSION_COLUMNS, installed_versions
 
@@ -55,6 +63,9 @@ COLUMNS: tuple[Column, ...] = (
     Column("num_knots", "int", config_keys=("sampler.num_knots",), always=True),
     _setting("seed", "int", "seed", always=True),
     Column("backend", "str", config_keys=("backend", "backend.name", "backend.device"), identity=True, always=True),
+    # the robot (conf/robot/); rows from before robots were the Go1's. Another robot's file or map
+    # (robot.path, robot.map) is no column: it stays in the variant, so two files never pool
+    Column("robot", "str", DEFAULT_ROBOT, config_keys=("robot", "robot.name"), identity=True),
     _setting("N", "int", "mppi.num_samples", always=True),
     _setting("H", "int", "mppi.horizon", always=True),
     _setting("lambda", "float", "mppi.temperature", always=True),
@@ -142,6 +153,8 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
     method = sampler_label(sampler)
     if cfg.planner_preset != "task":  # a cheaper planning model is part of the method
         method = with_qualifiers(method, [qualifier("planner", cfg.planner_preset)])
+    if cfg.robot.name != DEFAULT_ROBOT:  # so is another robot: its episodes never pool with the Go1's
+        method = with_qualifiers(method, [qualifier("robot", cfg.robot.name)])
     return {
         "task": cfg.task.name,
         "method": f"{method} [{variant}]" if variant else method,
@@ -150,6 +163,7 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
         "num_knots": cfg.mppi.horizon if per_step else sampler.num_knots,
         "seed": seed,
         "backend": cfg.backend.name,
+        "robot": cfg.robot.name,
         "N": cfg.mppi.num_samples,
         "H": cfg.mppi.horizon,
         "lambda": cfg.mppi.temperature,

@@ -1,8 +1,8 @@
-"""Terrain and full scenes (terrain + Go1) as ``mujoco.MjSpec``.
+"""Terrain and full scenes (terrain + a robot) as ``mujoco.MjSpec``.
 
 All terrain geoms are static world geoms with ``contype=1, conaffinity=2`` so
 they collide with the robot (``contype=2, conaffinity=1``, see
-:mod:`mppi_torch.robots.go1`) but never with each other.
+:mod:`mppi_torch.robots.physics`) but never with each other.
 
 A task's terrain is config (``task.terrain``, :class:`mppi_torch.config.TerrainConfig`): a kind of
 ``TERRAIN_KINDS`` and its parameters. Each kind is one builder function registered with
@@ -18,7 +18,7 @@ from typing import Any, Callable, Sequence
 import mujoco
 import numpy as np
 
-from mppi_torch.robots.go1 import build_go1
+from mppi_torch.robots.physics import finish_scene
 
 TERRAIN_CONTYPE = 1
 TERRAIN_CONAFFINITY = 2
@@ -324,24 +324,26 @@ def _add_viewing(spec: mujoco.MjSpec) -> None:
     )
 
 
-def build_scene(terrain: Any, *, terrain_friction: float = 1.0, **robot_kwargs: Any) -> mujoco.MjSpec:
-    """Flat ground + the terrain + Go1 (+ light and "tracking" camera), named ``go1_<terrain name>``.
+def build_scene(terrain: Any, robot: Any, *, terrain_friction: float = 1.0, **physics: Any) -> mujoco.MjSpec:
+    """The robot + flat ground + the terrain (+ light and "tracking" camera), named ``<robot>_<terrain name>``.
 
     Args:
         terrain: a :class:`mppi_torch.config.TerrainConfig` (``task.terrain``; a paper task's by
             name: ``config.paper_terrain("stairs")``).
+        robot: a :class:`mppi_torch.robots.Robot` (``config.build_robot()``: the default robot's).
         terrain_friction: sliding friction of all terrain geoms.
-        **robot_kwargs: forwarded to :func:`mppi_torch.robots.go1.build_go1`.
+        **physics: the scene's physics options (:func:`mppi_torch.robots.physics.finish_scene`:
+            cone, impratio, timestep, contact override, collisions; kp, kv default to the robot's).
 
     Raises:
-        ValueError: unknown terrain kind, or a terrain parameter out of range.
+        ValueError: unknown terrain kind, or a terrain parameter or option out of range.
     """
     check_terrain(terrain)
-    spec = mujoco.MjSpec()
-    spec.modelname = f"go1_{terrain.name or terrain.kind}"
-    spec.compiler.degree = False  # everything in this package is in radians
+    spec = robot.new_spec()
+    spec.modelname = f"{robot.name}_{terrain.name or terrain.kind}"
     add_flat_ground(spec, friction=terrain_friction)
     registered_kind(terrain.kind).build(spec, terrain, terrain_friction)
-    build_go1(spec, **robot_kwargs)
+    # after the terrain: a contact override baked into the geoms covers the terrain's too
+    finish_scene(spec, **{"kp": robot.kp, "kv": robot.kv, **physics})
     _add_viewing(spec)
     return spec

@@ -8,19 +8,22 @@ import mujoco
 import numpy as np
 import pytest
 
+from mppi_torch.config import build_robot
 from mppi_torch.gait import (
-    GAITS,
     GaitParams,
     GaitReference,
+    LegKinematics,
     foot_trajectory,
-    get_gait,
     leg_fk,
     leg_ik,
     make_gait_table,
 )
 from mppi_torch.robots import CTRL_MAX, CTRL_MIN, LEG_NAMES, build_go1
 
-SIDES = {"FR": -1.0, "FL": 1.0, "RR": -1.0, "RL": 1.0}
+GO1 = build_robot()  # conf/robot/go1.yaml
+GAITS = GO1.gaits
+LEGS = GO1.legs  # FR, FL, RR, RL: the Go1's joint order
+LEG = {leg.name: leg for leg in LEGS}
 
 
 def _random_q(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -29,27 +32,41 @@ def _random_q(rng: np.random.Generator, n: int) -> np.ndarray:
     return rng.uniform(lo, hi, size=(n, 3))
 
 
-@pytest.mark.parametrize("side", [1.0, -1.0])
-def test_ik_round_trip(side: float) -> None:
+@pytest.mark.parametrize("leg", ["FL", "FR"])
+def test_ik_round_trip(leg: str) -> None:
     rng = np.random.default_rng(0)
     q = _random_q(rng, 2000)
-    p = leg_fk(q, side)
-    np.testing.assert_allclose(leg_fk(leg_ik(p, side), side), p, atol=1e-9)
+    p = leg_fk(q, LEG[leg])
+    np.testing.assert_allclose(leg_fk(leg_ik(p, LEG[leg]), LEG[leg]), p, atol=1e-9)
     # Joint-space recovery holds on the foot-below-thigh-joint branch that leg_ik picks.
     pz = -0.213 * np.cos(q[:, 1]) - 0.213 * np.cos(q[:, 1] + q[:, 2])
     below = pz < -1e-3
-    np.testing.assert_allclose(leg_ik(p[below], side), q[below], atol=1e-7)
+    np.testing.assert_allclose(leg_ik(p[below], LEG[leg]), q[below], atol=1e-7)
 
 
 def test_ik_shapes_and_errors() -> None:
     p = np.zeros((4, 5, 3))
     p[..., 2] = -0.3
-    assert leg_ik(p, 1).shape == (4, 5, 3)
-    assert leg_fk(np.zeros(3), -1).shape == (3,)
-    with pytest.raises(ValueError, match="side_sign=0"):
-        leg_ik(p, 0)
+    assert leg_ik(p, LEG["FL"]).shape == (4, 5, 3)
+    assert leg_fk(np.zeros(3), LEG["FR"]).shape == (3,)
+    with pytest.raises(ValueError, match="leg name='LF'"):
+        LegKinematics("LF", 0.08, 0.2, 0.2, -0.7)
+    with pytest.raises(ValueError, match="thigh_length=0.0"):
+        LegKinematics("FL", 0.08, 0.0, 0.2, -0.7)
     with pytest.raises(ValueError, match="last axis must be 3"):
-        leg_fk(np.zeros(2), 1)
+        leg_fk(np.zeros(2), LEG["FL"])
+
+
+def test_go1_kinematics_read_from_its_model() -> None:
+    """The link lengths and limits the robot reads off the model are the builder's, to the last bit."""
+    from mppi_torch.robots import go1
+
+    assert [leg.name for leg in LEGS] == list(go1.LEG_NAMES)
+    for leg in LEGS:
+        assert (leg.hip_lateral, leg.thigh_length, leg.calf_length) == (go1.HIP_LATERAL, go1.THIGH_LENGTH, go1.CALF_LENGTH)
+        assert leg.thigh_lower == go1.CTRL_MIN[1]
+    assert GO1.ctrl_min == go1.CTRL_MIN and GO1.ctrl_max == go1.CTRL_MAX
+    assert (GO1.kp, GO1.kv) == (go1.SERVO_KP, go1.SERVO_KV)
 
 
 def test_fk_matches_mujoco() -> None:
@@ -65,13 +82,13 @@ def test_fk_matches_mujoco() -> None:
         R = d.body("trunk").xmat.reshape(3, 3)
         for i, leg in enumerate(LEG_NAMES):
             rel = R.T @ (d.site(f"{leg}_foot").xpos - d.body(f"{leg}_hip").xpos)
-            np.testing.assert_allclose(leg_fk(q[i], SIDES[leg]), rel, atol=1e-6)
+            np.testing.assert_allclose(leg_fk(q[i], LEG[leg]), rel, atol=1e-6)
 
 
 @pytest.mark.parametrize("name", sorted(GAITS))
 def test_table_shape_range_and_derivative(name: str) -> None:
     params = GAITS[name]
-    table = make_gait_table(params)
+    table = make_gait_table(params, LEGS)
     P = round(params.period_s / params.dt)
     assert table.shape == (P, 24) and table.dtype == np.float64
     q, qdot = table[:, :12], table[:, 12:]
@@ -80,13 +97,13 @@ def test_table_shape_range_and_derivative(name: str) -> None:
     # Periodic: the step across the wrap (row P-1 -> row 0) is no bigger than interior steps.
     steps = np.abs(np.diff(np.vstack([q, q[:1]]), axis=0)).max(axis=1)
     assert steps[-1] <= steps[:-1].max() + 1e-12
-    assert make_gait_table(params) is table  # cached
+    assert make_gait_table(params, LEGS) is table  # cached
     assert not table.flags.writeable
 
 
 def test_in_place_stance_and_apex() -> None:
     params = GAITS["in_place"]
-    q = make_gait_table(params)[:, :12]
+    q = make_gait_table(params, LEGS)[:, :12]
     P = params.period_steps
     fr = q[:, 0:3]
     stance = np.arange(P) / P < params.duty_factor
@@ -100,7 +117,7 @@ def test_in_place_stance_and_apex() -> None:
 
 def test_diagonal_pairs() -> None:
     params = GAITS["walk"]
-    q = make_gait_table(params)[:, :12].reshape(-1, 4, 3)
+    q = make_gait_table(params, LEGS)[:, :12].reshape(-1, 4, 3)
     P = params.period_steps
     fr, fl, rr, rl = (q[:, i] for i in range(4))
     np.testing.assert_allclose(fr, rl, atol=1e-12)  # same side-independent sagittal pose, hip 0
@@ -114,8 +131,8 @@ def test_foot_trajectory(name: str) -> None:
     params = GAITS[name]
     P = params.period_steps
     phi = np.arange(P) / P
-    feet = foot_trajectory(params, phi, -1.0)
-    np.testing.assert_allclose(foot_trajectory(params, phi + 1.0, -1.0), feet, atol=1e-12)
+    feet = foot_trajectory(params, phi, LEG["FR"])
+    np.testing.assert_allclose(foot_trajectory(params, phi + 1.0, LEG["FR"]), feet, atol=1e-12)
     stance = phi < params.duty_factor
     np.testing.assert_allclose(feet[stance, 2], -params.stand_height)
     np.testing.assert_allclose(feet[:, 1], -0.08)
@@ -124,12 +141,12 @@ def test_foot_trajectory(name: str) -> None:
     vx = np.diff(feet[stance, 0]) / params.dt
     np.testing.assert_allclose(vx, -params.step_velocity, atol=1e-9)
     # Feet track the IK targets through the table.
-    q = make_gait_table(params)[:, 0:3]
-    np.testing.assert_allclose(leg_fk(q, -1.0), feet, atol=1e-9)
+    q = make_gait_table(params, LEGS)[:, 0:3]
+    np.testing.assert_allclose(leg_fk(q, LEG["FR"]), feet, atol=1e-9)
 
 
 def test_window_wraps() -> None:
-    ref = GaitReference.from_name("in_place")
+    ref = GO1.gait_reference("in_place", 0.01)
     P = ref.period_steps
     assert P == 50
     w = ref.window(P - 2, 5)
@@ -141,16 +158,22 @@ def test_window_wraps() -> None:
         GaitReference(np.zeros((3, 4)))
 
 
-def test_get_gait() -> None:
-    assert get_gait("trot") == GAITS["trot"]
-    g = get_gait("trot", {"swing_height": 0.2})
+def test_robot_gaits() -> None:
+    trot = GO1.gait("trot")
+    assert (trot.period_s, trot.duty_factor, trot.swing_height, trot.step_velocity) == (0.74, 0.7, 0.15, 0.5)
+    assert trot.stand_height == GO1.stand_height == 0.27
+    g = GO1.gait("trot", {"swing_height": 0.2})
     assert g.swing_height == 0.2 and g.period_s == 0.74
     assert dataclasses.replace(g, swing_height=0.15) == GAITS["trot"]
     with pytest.raises(ValueError, match=r"unknown gait 'gallop'.*'in_place'.*'trot'.*'walk'.*'walk_fast'"):
-        get_gait("gallop")
+        GO1.gait("gallop")
     with pytest.raises(ValueError, match=r"\['speed'\].*step_velocity"):
-        get_gait("walk", {"speed": 1.0})
+        GO1.gait("walk", {"speed": 1.0})
     with pytest.raises(ValueError, match="duty_factor=1.5"):
-        get_gait("walk", {"duty_factor": 1.5})
+        GO1.gait("walk", {"duty_factor": 1.5})
     with pytest.raises(ValueError, match="duty_factor"):
-        GaitParams("x", period_s=0.5, duty_factor=0.0, swing_height=0.1, step_velocity=0.0)
+        GaitParams("x", period_s=0.5, duty_factor=0.0, swing_height=0.1, step_velocity=0.0, stand_height=0.27)
+    with pytest.raises(ValueError, match="stand_height=0.5 must be below leg FR's reach 0.426"):
+        make_gait_table(GO1.gait("walk", {"stand_height": 0.5}), LEGS)
+    with pytest.raises(ValueError, match="must be the four legs"):
+        make_gait_table(GO1.gait("walk"), LEGS[:3])

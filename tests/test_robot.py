@@ -6,7 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from mppi_torch.gait import GAITS, make_gait_table
+from mppi_torch.config import build_robot
+from mppi_torch.gait import make_gait_table
 from mppi_torch.robots import (
     CTRL_MAX,
     CTRL_MIN,
@@ -134,7 +135,8 @@ def test_keyframes(model: mujoco.MjModel) -> None:
 def _stance_pose() -> np.ndarray:
     """(12,) in_place stance pose for all legs (FR is in stance at phase 0; the
     in-place stance pose is constant and identical for every leg)."""
-    q_fr = make_gait_table(GAITS["in_place"])[0, 0:3]
+    go1 = build_robot()
+    q_fr = make_gait_table(go1.gait("in_place"), go1.legs)[0, 0:3]
     return np.tile(q_fr, 4)
 
 
@@ -150,7 +152,7 @@ def _touchdown_height(pose: np.ndarray, m: mujoco.MjModel) -> float:
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 @pytest.mark.parametrize("override", [False, True])
 def test_stands_on_flat_ground(cone: str, override: bool) -> None:
-    m = build_scene(paper_terrain("flat"), cone=cone, contact_override=override).compile()
+    m = build_scene(paper_terrain("flat"), build_robot(), cone=cone, contact_override=override).compile()
     d = mujoco.MjData(m)
     pose = _stance_pose()
     z0 = _touchdown_height(pose, m)
@@ -171,7 +173,7 @@ def test_stands_on_flat_ground(cone: str, override: bool) -> None:
 
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 def test_sit_to_stand(cone: str) -> None:
-    m = build_scene(paper_terrain("flat"), cone=cone).compile()
+    m = build_scene(paper_terrain("flat"), build_robot(), cone=cone).compile()
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("sit").id)
     start, goal = d.qpos[7:].copy(), _stance_pose()
@@ -186,15 +188,15 @@ def test_sit_to_stand(cone: str) -> None:
 def test_feet_only_collision_model_keeps_dynamics_but_drops_body_contacts():
     from mppi_torch.scenes import build_scene
 
-    full = build_scene(paper_terrain("stairs"), robot_collision="all").compile()
-    feet = build_scene(paper_terrain("stairs"), robot_collision="feet").compile()
+    full = build_scene(paper_terrain("stairs"), build_robot(), robot_collision="all").compile()
+    feet = build_scene(paper_terrain("stairs"), build_robot(), robot_collision="feet").compile()
     colliding = [feet.geom(i).name for i in range(feet.ngeom) if feet.geom_contype[i] == 2]
     assert sorted(colliding) == ["FL_foot", "FR_foot", "RL_foot", "RR_foot"]
     np.testing.assert_allclose(full.body_mass, feet.body_mass)
     np.testing.assert_allclose(full.body_inertia, feet.body_inertia)
     assert full.nq == feet.nq and full.nu == feet.nu
     with pytest.raises(ValueError, match="robot_collision"):
-        build_scene(paper_terrain("flat"), robot_collision="hands")
+        build_scene(paper_terrain("flat"), build_robot(), robot_collision="hands")
 
 
 def test_planner_solver_iteration_caps_reach_the_model():

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mppi_torch.config import PAPER_SCENES, paper_terrain
+from mppi_torch.config import PAPER_SCENES, build_robot, paper_terrain
 from mppi_torch.scenes import (
     add_big_box,
     add_flat_ground,
@@ -66,7 +66,7 @@ def test_big_box_extents() -> None:
 
 
 def test_terrain_masks_and_friction() -> None:
-    m = build_scene(paper_terrain("stairs"), terrain_friction=0.7).compile()
+    m = build_scene(paper_terrain("stairs"), build_robot(), terrain_friction=0.7).compile()
     names = ["floor"] + [f"stair_{i}" for i in range(10)]
     for n in names:
         g = m.geom(n)
@@ -77,7 +77,7 @@ def test_terrain_masks_and_friction() -> None:
 
 @pytest.mark.parametrize("scene", sorted(PAPER_SCENES))
 def test_build_scene_compiles(scene: str) -> None:
-    m = build_scene(paper_terrain(scene), cone="elliptic").compile()
+    m = build_scene(paper_terrain(scene), build_robot(), cone="elliptic").compile()
     assert (m.nq, m.nv, m.nu) == (19, 18, 12)
     assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
     cam = m.camera("tracking")
@@ -92,7 +92,7 @@ def test_build_scene_compiles(scene: str) -> None:
 
 
 def test_robot_touches_terrain_not_itself() -> None:
-    m = build_scene(paper_terrain("big_box")).compile()
+    m = build_scene(paper_terrain("big_box"), build_robot()).compile()
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("sit").id)
     mujoco.mj_forward(m, d)
@@ -103,7 +103,7 @@ def test_robot_touches_terrain_not_itself() -> None:
 
 def test_unknown_scene() -> None:
     with pytest.raises(ValueError, match=r"unknown scene 'hills'.*'big_box', 'flat', 'stairs'"):
-        build_scene(paper_terrain("hills"))
+        build_scene(paper_terrain("hills"), build_robot())
 
 
 def _sit_to_stand_qpos(m: mujoco.MjModel, steps: int = 150) -> np.ndarray:
@@ -120,8 +120,8 @@ def _sit_to_stand_qpos(m: mujoco.MjModel, steps: int = 150) -> np.ndarray:
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 def test_override_modes_agree(cone: str) -> None:
     """Baked per-geom override values reproduce the mjENBL_OVERRIDE flag exactly."""
-    flag = build_scene(paper_terrain("stairs"), cone=cone, contact_override=True, override_mode="flag").compile()
-    geoms = build_scene(paper_terrain("stairs"), cone=cone, contact_override=True, override_mode="geoms").compile()
+    flag = build_scene(paper_terrain("stairs"), build_robot(), cone=cone, contact_override=True, override_mode="flag").compile()
+    geoms = build_scene(paper_terrain("stairs"), build_robot(), cone=cone, contact_override=True, override_mode="geoms").compile()
     assert not geoms.opt.enableflags & mujoco.mjtEnableBit.mjENBL_OVERRIDE
     np.testing.assert_allclose(geoms.geom_margin, 0.0)
     np.testing.assert_allclose(geoms.geom_friction[:, 0], 1.0)
@@ -130,7 +130,7 @@ def test_override_modes_agree(cone: str) -> None:
 
 def test_bad_override_mode() -> None:
     with pytest.raises(ValueError, match=r"override_mode='both'.*'flag', 'geoms'"):
-        build_scene(paper_terrain("flat"), override_mode="both")
+        build_scene(paper_terrain("flat"), build_robot(), override_mode="both")
 
 
 @pytest.mark.parametrize("scene", sorted(PAPER_SCENES))
@@ -139,6 +139,6 @@ def test_mujoco_warp_accepts_model(scene: str) -> None:
     wp = pytest.importorskip("warp")
     mjw = pytest.importorskip("mujoco_warp")
     wp.config.quiet = True
-    m = build_scene(paper_terrain(scene), cone="elliptic", contact_override=True, override_mode="geoms").compile()
+    m = build_scene(paper_terrain(scene), build_robot(), cone="elliptic", contact_override=True, override_mode="geoms").compile()
     with wp.ScopedDevice("cpu"):
         mjw.put_model(m)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from mppi_torch.compose import compose_config
-from mppi_torch.config import ConfigError, ModelConfig, paper_terrain
-from mppi_torch.robots.go1 import build_go1
+from mppi_torch.config import ConfigError, ModelConfig, build_robot, paper_terrain
+from mppi_torch.robots.go1 import SERVO_KP, SERVO_KV, build_go1
 from mppi_torch.scenes import TERRAIN_KINDS, _add_viewing, add_big_box, add_flat_ground, add_stairs
 from mppi_torch.sim.models import build_model
 
@@ -35,6 +35,11 @@ _OLD_SCENE_OF_TASK = {
 }
 
 
+def _or_go1(value, go1_value):
+    """A model config's gain, or the Go1's where it leaves it to the robot."""
+    return go1_value if value is None else value
+
+
 def _old_build_model(task: str, model: ModelConfig) -> tuple[mujoco.MjModel, str]:
     """sim.models.build_model as it was before task.terrain, with the terrain numbers written out."""
     modelname, add_terrain = _OLD_SCENE_OF_TASK[task]
@@ -43,7 +48,7 @@ def _old_build_model(task: str, model: ModelConfig) -> tuple[mujoco.MjModel, str
     spec.compiler.degree = False
     add_flat_ground(spec, friction=model.terrain_friction)
     add_terrain(spec, model.terrain_friction)
-    build_go1(spec, kp=model.kp, kv=model.kv, cone=model.cone, impratio=model.impratio, timestep=model.timestep,
+    build_go1(spec, kp=_or_go1(model.kp, SERVO_KP), kv=_or_go1(model.kv, SERVO_KV), cone=model.cone, impratio=model.impratio, timestep=model.timestep,
               contact_override=model.contact_override, override_mode="geoms",
               override_solref=tuple(model.override_solref), robot_collision=model.robot_collision)
     _add_viewing(spec)
@@ -86,13 +91,13 @@ def test_paper_task_models_are_bit_identical_to_the_old_scenes(task: str, which:
     # and the spec the model compiles from, as MJCF text (the scene-name path builds the same too)
     from mppi_torch.scenes import build_scene
 
-    kwargs = dict(kp=model_cfg.kp, kv=model_cfg.kv, cone=model_cfg.cone, impratio=model_cfg.impratio,
+    kwargs = dict(kp=_or_go1(model_cfg.kp, SERVO_KP), kv=_or_go1(model_cfg.kv, SERVO_KV), cone=model_cfg.cone, impratio=model_cfg.impratio,
                   timestep=model_cfg.timestep, contact_override=model_cfg.contact_override, override_mode="geoms",
                   override_solref=tuple(model_cfg.override_solref), terrain_friction=model_cfg.terrain_friction,
                   robot_collision=model_cfg.robot_collision)
-    assert build_scene(cfg.task.terrain, **kwargs).to_xml() == old_xml
+    assert build_scene(cfg.task.terrain, build_robot(), **kwargs).to_xml() == old_xml
     scene = {"walk_straight": "flat", "stairs": "stairs", "big_box": "big_box"}[task]
-    assert build_scene(paper_terrain(scene), **kwargs).to_xml() == old_xml
+    assert build_scene(paper_terrain(scene), build_robot(), **kwargs).to_xml() == old_xml
 
 
 def test_paper_geoms_keep_the_old_numbers() -> None:
@@ -222,7 +227,7 @@ def test_a_registered_kind_is_one_builder_with_its_params_from_config() -> None:
     try:
         cfg = compose_config(["task.terrain.kind=test_wall", "+task.terrain.params.height=0.3"])
         assert "test_wall" in TERRAIN_KINDS
-        m = build_scene(cfg.task.terrain).compile()
+        m = build_scene(cfg.task.terrain, build_robot()).compile()
         np.testing.assert_allclose(m.geom("wall").size, [0.05, 1.0, 0.15])
         assert m.names.startswith(b"go1_test_wall\x00")
         with pytest.raises(ConfigError, match=r"^task\.terrain\.params\.height=-1 must be > 0$"):
@@ -262,7 +267,7 @@ def test_a_kind_from_another_module_is_named_module_dot_kind(tmp_path, monkeypat
     monkeypatch.syspath_prepend(str(tmp_path))
     try:
         cfg = compose_config(["task.terrain.kind=their_terrains.test_plank"])
-        assert build_scene(cfg.task.terrain).compile().geom("plank").size[2] == pytest.approx(0.02)
+        assert build_scene(cfg.task.terrain, build_robot()).compile().geom("plank").size[2] == pytest.approx(0.02)
         with pytest.raises(ConfigError, match=r"kind='no_such_pkg.ramp': its module 'no_such_pkg' cannot be imported"):
             compose_config(["task.terrain.kind=no_such_pkg.ramp"])
     finally:

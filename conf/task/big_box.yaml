@@ -2,9 +2,12 @@
 name: big_box
 terrain:
   kind: box
-  name: big_box        # the model is go1_big_box
+  name: big_box        # the model is <robot>_big_box
   center: [1.0, 0.0]   # m, (x, y); the box rests on z = 0
   size: [0.8, 0.8, 0.35]  # m, full extents (x, y, z)
+# the waypoints' heights are the trunk's of a robot whose feet stand 0.27 m below its hips; a robot
+# standing taller or lower has them moved by the difference (task.waypoint_stand_height)
+waypoint_stand_height: 0.27
 waypoints:
   - {position: [0.0, 0.0, 0.27], cmd_vel: [0.0, 0.0], gait: in_place, wait_steps: 50, threshold: 0.2}
   - {position: [0.4, 0.0, 0.27], cmd_vel: [0.5, 0.0], gait: walk, wait_steps: 0, threshold: 0.2}
@@ -20,5 +23,5 @@ cost:
   joint_velocity: 0.1
   torque: 0.001
 fall_tilt_deg: 75.0
-planner_model: {cone: pyramidal, impratio: 100.0, kp: 55.0, kv: 3.0, contact_override: true}
-plant_model: {cone: pyramidal, impratio: 100.0, kp: 55.0, kv: 3.0, contact_override: false}
+planner_model: {cone: pyramidal, impratio: 100.0, contact_override: true}
+plant_model: {cone: pyramidal, impratio: 100.0, contact_override: false}

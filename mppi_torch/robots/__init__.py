@@ -1,4 +1,4 @@
-"""Robot models built with ``mujoco.MjSpec``."""
+"""Robot models built with ``mujoco.MjSpec`` or read from an MJCF; :class:`Robot` is what a run uses of one."""
 
 from mppi_torch.robots.go1 import (
     CALF_LENGTH,
@@ -16,7 +16,8 @@ from mppi_torch.robots.go1 import (
     TOTAL_MASS,
     build_go1,
 )
-from mppi_torch.robots.physics import bake_contact_override
+from mppi_torch.robots.physics import bake_contact_override, finish_scene
+from mppi_torch.robots.robot import Robot, make_robot
 
 __all__ = [
     "CALF_LENGTH",
@@ -32,6 +33,9 @@ __all__ = [
     "NV",
     "THIGH_LENGTH",
     "TOTAL_MASS",
+    "Robot",
     "bake_contact_override",
     "build_go1",
+    "finish_scene",
+    "make_robot",
 ]

@@ -21,8 +21,7 @@ from mppi_torch.robots.physics import (
     FOOT_SUFFIX,
     TRUNK,
     add_keyframe,
-    finish_robot,
-    set_options,
+    finish_scene,
     set_position_servo,
     validate_options,
 )
@@ -54,6 +53,10 @@ THIGH_LENGTH = 0.213
 CALF_LENGTH = 0.213
 FOOT_RADIUS = 0.023
 TRUNK_HEIGHT_HOME = 0.445  # body position in the spec; keyframes override it
+
+# position-servo gains (N m/rad, N m s/rad): the reference study's
+SERVO_KP = 55.0
+SERVO_KV = 3.0
 
 NQ = 19
 NV = 18
@@ -182,20 +185,54 @@ def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_sc
     calf.add_site(name=f"{leg}{FOOT_SUFFIX}", pos=[0.0, 0.0, -CALF_LENGTH], size=[0.005, 0.0, 0.0])
 
 
-def _add_actuators(spec: mujoco.MjSpec, kp: float, kv: float) -> None:
+def _add_actuators(spec: mujoco.MjSpec) -> None:
     """Position servos as ``general`` actuators: force = kp*ctrl - kp*q - kv*qdot."""
     for leg in LEG_NAMES:
         for kind in _JOINT_KINDS:
             limit = _FORCE_LIMITS[kind]
-            set_position_servo(spec.add_actuator(name=f"{leg}_{kind}"), f"{leg}_{kind}_joint", kp, kv,
+            set_position_servo(spec.add_actuator(name=f"{leg}_{kind}"), f"{leg}_{kind}_joint", SERVO_KP, SERVO_KV,
                                _JOINT_RANGES[kind], (-limit, limit))
+
+
+def add_go1(spec: mujoco.MjSpec) -> mujoco.MjSpec:
+    """Add the Go1's bodies, joints, servos (gains SERVO_KP, SERVO_KV) and keyframes "home" and
+    "sit" to ``spec``, no scene options (:func:`mppi_torch.robots.physics.finish_scene` sets them).
+
+    Raises:
+        ValueError: ``spec`` already has a body "trunk".
+    """
+    if spec.body(TRUNK) is not None:
+        raise ValueError(f"spec already contains a body named {TRUNK!r}; build_go1 adds one robot per spec")
+    # MjSpec defaults to MJCF's angle="degree"; joint ranges are compiled in that
+    # unit while keyframes and ctrlrange are always radians.
+    angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
+    trunk = spec.worldbody.add_body(name=TRUNK, pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
+    trunk.add_freejoint(name="root")
+    _set_inertial(
+        trunk,
+        _TRUNK_MASS,
+        (0.0223, 0.002, -0.0005),
+        (0.0716565, 0.0630105, 0.0168101),
+        quat=(-0.00342088, 0.705204, 0.000106698, 0.708996),
+    )
+    _add_link_geom(trunk, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057])
+    _add_link_geom(
+        trunk, name="head_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
+    )
+    trunk.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.0, 0.0])
+    for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
+        _add_leg(trunk, leg, hip_pos, angle_scale)
+    _add_actuators(spec)
+    add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
+    add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)
+    return spec
 
 
 def build_go1(
     spec: mujoco.MjSpec | None = None,
     *,
-    kp: float = 55.0,
-    kv: float = 3.0,
+    kp: float = SERVO_KP,
+    kv: float = SERVO_KV,
     cone: Literal["pyramidal", "elliptic"] = "pyramidal",
     impratio: float = 100.0,
     timestep: float = 0.01,
@@ -237,35 +274,7 @@ def build_go1(
         spec = mujoco.MjSpec()
         spec.modelname = "go1"
         spec.compiler.degree = False
-    elif spec.body(TRUNK) is not None:
-        raise ValueError(f"spec already contains a body named {TRUNK!r}; build_go1 adds one robot per spec")
-
-    # MjSpec defaults to MJCF's angle="degree"; joint ranges are compiled in that
-    # unit while keyframes and ctrlrange are always radians.
-    angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
-    set_options(spec, cone, impratio, timestep, contact_override, override_mode, override_solref)
-
-    trunk = spec.worldbody.add_body(name=TRUNK, pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
-    trunk.add_freejoint(name="root")
-    _set_inertial(
-        trunk,
-        _TRUNK_MASS,
-        (0.0223, 0.002, -0.0005),
-        (0.0716565, 0.0630105, 0.0168101),
-        quat=(-0.00342088, 0.705204, 0.000106698, 0.708996),
-    )
-    _add_link_geom(trunk, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057])
-    _add_link_geom(
-        trunk, name="head_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
-    )
-    trunk.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.0, 0.0])
-
-    for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
-        _add_leg(trunk, leg, hip_pos, angle_scale)
-
-    finish_robot(spec, self_collision=self_collision, foot_condim=foot_condim, robot_collision=robot_collision,
-                 contact_override=contact_override, override_mode=override_mode, override_solref=override_solref)
-    _add_actuators(spec, kp, kv)
-    add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
-    add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)
-    return spec
+    add_go1(spec)
+    return finish_scene(spec, kp=kp, kv=kv, cone=cone, impratio=impratio, timestep=timestep,
+                        contact_override=contact_override, override_solref=override_solref, override_mode=override_mode,
+                        self_collision=self_collision, foot_condim=foot_condim, robot_collision=robot_collision)

@@ -1,9 +1,9 @@
 """What every robot of a scene shares, whoever built it: physics options, contact masks and servos.
 
 A robot builder (:mod:`mppi_torch.robots.go1`, :mod:`mppi_torch.robots.go2`) or an MJCF file
-(:mod:`mppi_torch.robots.mjcf`) provides the bodies; :func:`finish_robot` then applies a scene's
-options to them the same way for all, so that one robot built in code and the same robot read
-back from its MJCF compile to the same model.
+(:mod:`mppi_torch.robots.mjcf`) provides the bodies, joints, position servos and keyframes;
+:func:`finish_scene` then applies a scene's physics options to them the same way for all, so that
+one robot built in code and the same robot read back from its MJCF compile to the same model.
 
 Collision filtering (bitmasks, MuJoCo rule: collide iff
 ``(contype_a & conaffinity_b) or (contype_b & conaffinity_a)``):
@@ -133,14 +133,45 @@ def set_position_servo(actuator: mujoco.MjsActuator, joint: str, kp: float, kv: 
     actuator.forcerange = list(forcerange)
 
 
-def finish_robot(spec: mujoco.MjSpec, *, self_collision: bool, foot_condim: int, robot_collision: str,
-                 contact_override: bool, override_mode: str, override_solref: Sequence[float]) -> None:
-    """Apply a scene's contact options to the robot under body :data:`TRUNK` of ``spec``.
+def set_servo_gains(spec: mujoco.MjSpec, kp: float, kv: float) -> None:
+    """Every actuator of ``spec`` (position servos, :func:`set_position_servo`) with gains kp, kv."""
+    for actuator in spec.actuators:
+        gain = np.array(actuator.gainprm)
+        gain[0] = kp
+        actuator.gainprm = gain
+        bias = np.array(actuator.biasprm)
+        bias[:3] = (0.0, -kp, -kv)
+        actuator.biasprm = bias
 
-    Its collision geoms get the robot's masks (see the module docstring), its feet (geoms named
-    ``*_foot``) ``foot_condim``; with ``robot_collision="feet"`` only the feet collide; with the
-    contact override applied as geoms, it is baked into every geom of the spec, terrain included.
+
+def finish_scene(
+    spec: mujoco.MjSpec,
+    *,
+    kp: float,
+    kv: float,
+    cone: str = "pyramidal",
+    impratio: float = 100.0,
+    timestep: float = 0.01,
+    contact_override: bool = False,
+    override_solref: Sequence[float] = (0.02, 1.0),
+    override_mode: str = "flag",
+    self_collision: bool = False,
+    foot_condim: int = 3,
+    robot_collision: str = "all",
+) -> mujoco.MjSpec:
+    """Apply a scene's physics options to ``spec`` and the robot under its body :data:`TRUNK`.
+
+    The solver options (:func:`set_options`); the robot's collision geoms get the robot's masks
+    (module docstring), its feet (geoms named ``*_foot``) ``foot_condim``; with
+    ``robot_collision="feet"`` only the feet collide; with the contact override applied as geoms
+    (``override_mode="geoms"``) it is baked into every geom of the spec, terrain included; every
+    servo gets gains kp (N m/rad), kv (N m s/rad). Returns ``spec``.
+
+    Raises:
+        ValueError: an invalid option (naming it and the valid choices).
     """
+    validate_options(kp, kv, cone, impratio, timestep, override_solref, foot_condim, override_mode, robot_collision)
+    set_options(spec, cone, impratio, timestep, contact_override, override_mode, override_solref)
     trunk = spec.body(TRUNK)
     for geom in robot_geoms(trunk):
         if geom.contype == 0 and geom.conaffinity == 0:
@@ -159,6 +190,8 @@ def finish_robot(spec: mujoco.MjSpec, *, self_collision: bool, foot_condim: int,
                 geom.contype, geom.conaffinity = 0, 0
     if contact_override and override_mode == "geoms":
         bake_contact_override(spec, override_solref)
+    set_servo_gains(spec, kp, kv)
+    return spec
 
 
 def add_keyframe(spec: mujoco.MjSpec, name: str, z: float, leg_q: Sequence[float]) -> None:

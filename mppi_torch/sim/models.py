@@ -2,24 +2,30 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import mujoco
 
-from ..config import ModelConfig, TerrainConfig, paper_terrain
+from ..config import ModelConfig, TerrainConfig, build_robot, paper_terrain
 from ..scenes import TERRAIN_CONAFFINITY, TERRAIN_CONTYPE, build_scene
 
 
-def build_model(terrain: TerrainConfig | str, model: ModelConfig) -> mujoco.MjModel:
-    """The Go1 on `terrain` (``task.terrain``, or a paper scene name of ``config.PAPER_SCENES``: "flat",
-    "stairs", "big_box") with the physics options of `model` (cone, gains, override, ...).
+def build_model(terrain: TerrainConfig | str, model: ModelConfig, robot: Any = None) -> mujoco.MjModel:
+    """The robot (a :class:`mppi_torch.robots.Robot`; None: the default robot, ``config.build_robot()``)
+    on `terrain` (``task.terrain``, or a paper scene name of ``config.PAPER_SCENES``: "flat",
+    "stairs", "big_box") with the physics options of `model` (cone, gains, override, ...; gains
+    left None are the robot's).
 
     The contact override is baked into the geoms rather than set as MuJoCo's enable flag:
     the same trajectories on the CPU, and the one form MuJoCo Warp accepts, so both backends
     plan with one model.
     """
+    robot = robot if robot is not None else build_robot()
     spec = build_scene(
         paper_terrain(terrain) if isinstance(terrain, str) else terrain,
-        kp=model.kp,
-        kv=model.kv,
+        robot,
+        kp=model.kp if model.kp is not None else robot.kp,
+        kv=model.kv if model.kv is not None else robot.kv,
         cone=model.cone,
         impratio=model.impratio,
         timestep=model.timestep,

@@ -15,8 +15,8 @@ import numpy as np
 import torch
 
 from ..shapes import require_shape
-from ..config import TaskConfig
-from ..gait import GaitReference, get_gait
+from ..config import TaskConfig, build_robot
+from .on_robot import task_for_robot
 
 
 def heading_quaternion(direction: np.ndarray, with_pitch: bool) -> np.ndarray:
@@ -36,8 +36,11 @@ def tilt_cosine(quat: np.ndarray) -> np.ndarray:
 class WaypointTracker:
     """Task state of B episodes; all arrays are numpy on the host (a few numbers per episode)."""
 
-    def __init__(self, task: TaskConfig, batch_size: int) -> None:
-        self.task = task
+    def __init__(self, task: TaskConfig, batch_size: int, robot=None) -> None:
+        """task as the run's config has it; robot: a `mppi_torch.robots.Robot` (None: the default
+        robot), whose gaits and standing height the task's references follow (`task_for_robot`)."""
+        robot = robot if robot is not None else build_robot()
+        self.task = task = task_for_robot(task, robot)
         self.batch_size = batch_size
         self.positions = np.array([list(w.position) for w in task.waypoints], dtype=np.float64)
         self.cmd_vel = np.array([list(w.cmd_vel) for w in task.waypoints], dtype=np.float64)
@@ -46,8 +49,9 @@ class WaypointTracker:
         self.gait_names = sorted({w.gait for w in task.waypoints})
         self.gait_of_waypoint = np.array([self.gait_names.index(w.gait) for w in task.waypoints])
         # one table row per control step: the phase counters advance once per step
-        self.gaits = [GaitReference.from_params(get_gait(name, {"dt": task.control_period})) for name in self.gait_names]
-        self.sigma_of_gait = np.stack([np.resize(np.asarray(task.noise_sigma[g], dtype=np.float64), 12) for g in self.gait_names])
+        self.gaits = [robot.gait_reference(name, task.control_period) for name in self.gait_names]
+        self.sigma_of_gait = np.stack([np.resize(np.asarray(task.noise_sigma[g], dtype=np.float64), robot.action_dim)
+                                       for g in self.gait_names])
         self.cos_fall = math.cos(math.radians(task.fall_tilt_deg))
         self.reset()
 
