@@ -309,6 +309,7 @@ def run_episodes(
     caller deletes it once the results are safely written.
     """
     check_device_present(cfg.backend.device)
+    job_cfg = cfg  # the job as given names its checkpoint
     cfg, robot = on_robot(cfg)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
@@ -332,7 +333,7 @@ def run_episodes(
                       np.array([""] * B, dtype=object), np.ones(B, dtype=bool))
     # the timing fence waits for this thread's stream only, so episode threads on other streams overlap
     sync = torch.cuda.current_stream(device).synchronize if device.type == "cuda" else (lambda: None)
-    fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""
+    fingerprint = job_fingerprint(job_cfg, episodes) if checkpoint is not None else ""
     saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     first_step = 0
     if saved is not None:

@@ -17,6 +17,7 @@ from typing import Literal, Sequence
 import mujoco
 import numpy as np
 
+from mppi_torch.robots.parts import add_foot, add_hinge, add_link_geom, set_inertial
 from mppi_torch.robots.physics import (
     FOOT_SUFFIX,
     TRUNK,
@@ -83,44 +84,8 @@ def _is_front(leg: str) -> bool:
     return leg[0] == "F"
 
 
-def _add_link_geom(body: mujoco.MjsBody, **attrs) -> mujoco.MjsGeom:
-    """Non-foot collision geom: frictional-only contacts (condim 1) keep them cheap."""
-    geom = body.add_geom(**attrs)
-    geom.condim = 1
-    geom.friction = [0.6, 0.005, 0.0001]
-    geom.margin = 0.001
-    return geom
-
-
-def _set_inertial(
-    body: mujoco.MjsBody,
-    mass: float,
-    pos: Sequence[float],
-    diaginertia: Sequence[float],
-    quat: Sequence[float] = (1.0, 0.0, 0.0, 0.0),
-) -> None:
-    body.explicitinertial = True
-    body.mass = mass
-    body.ipos = list(pos)
-    body.iquat = list(quat)
-    body.inertia = list(diaginertia)
-
-
-def _add_joint(
-    body: mujoco.MjsBody, name: str, axis: Sequence[float], rng: tuple[float, float],
-    damping: float, angle_scale: float,
-) -> None:
-    joint = body.add_joint(
-        name=name,
-        type=mujoco.mjtJoint.mjJNT_HINGE,
-        axis=list(axis),
-        range=[angle_scale * r for r in rng],
-    )
-    joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-    # MuJoCo >= 4 stores damping as polynomial coefficients; only the linear term is used.
-    joint.damping = [damping, 0.0, 0.0]
-    joint.armature = 0.01
-    joint.frictionloss = 0.2
+_LINK = dict(friction=0.6, margin=0.001)  # the non-foot geoms' sliding friction and contact margin
+_JOINT = dict(armature=0.01, frictionloss=0.2)
 
 
 def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_scale: float) -> None:
@@ -132,24 +97,25 @@ def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_sc
     fore = 1.0 if _is_front(leg) else -1.0
 
     hip = trunk.add_body(name=f"{leg}_hip", pos=list(hip_pos))
-    _set_inertial(
+    set_inertial(
         hip,
         _HIP_MASS,
         (-fore * 0.0049166, -side * 0.00762615, -8.865e-05),
         (0.000734064, 0.000468438, 0.000398719),
     )
-    _add_joint(hip, f"{leg}_hip_joint", (1.0, 0.0, 0.0), _HIP_RANGE, damping=1.0, angle_scale=angle_scale)
+    add_hinge(hip, f"{leg}_hip_joint", (1.0, 0.0, 0.0), _HIP_RANGE, damping=1.0, angle_scale=angle_scale, **_JOINT)
 
     thigh = hip.add_body(name=f"{leg}_thigh", pos=[0.0, side * HIP_LATERAL, 0.0])
-    _set_inertial(
+    set_inertial(
         thigh,
         _THIGH_MASS,
         (-0.00304722, -side * 0.019315, -0.0305004),
         (0.00478717, 0.00460903, 0.000709268),
     )
-    _add_joint(thigh, f"{leg}_thigh_joint", (0.0, 1.0, 0.0), _THIGH_RANGE, damping=2.0, angle_scale=angle_scale)
-    _add_link_geom(
+    add_hinge(thigh, f"{leg}_thigh_joint", (0.0, 1.0, 0.0), _THIGH_RANGE, damping=2.0, angle_scale=angle_scale, **_JOINT)
+    add_link_geom(
         thigh,
+        **_LINK,
         name=f"{leg}_thigh_collision",
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         size=[0.015, 0.0, 0.0],
@@ -157,32 +123,24 @@ def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_sc
     )
 
     calf = thigh.add_body(name=f"{leg}_calf", pos=[0.0, 0.0, -THIGH_LENGTH])
-    _set_inertial(
+    set_inertial(
         calf,
         _CALF_MASS,
         (0.00429862, 0.000976676, -0.146197),
         (0.00149767, 0.00148468, 3.58427e-05),
     )
-    _add_joint(calf, f"{leg}_calf_joint", (0.0, 1.0, 0.0), _CALF_RANGE, damping=2.0, angle_scale=angle_scale)
-    _add_link_geom(
+    add_hinge(calf, f"{leg}_calf_joint", (0.0, 1.0, 0.0), _CALF_RANGE, damping=2.0, angle_scale=angle_scale, **_JOINT)
+    add_link_geom(
         calf,
+        **_LINK,
         name=f"{leg}_calf_collision",
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         size=[0.01, 0.0, 0.0],
         fromto=[0.02, 0.0, -0.13, 0.0, 0.0, -0.2],
     )
 
-    foot = calf.add_geom(
-        name=f"{leg}{FOOT_SUFFIX}",
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[FOOT_RADIUS, 0.0, 0.0],
-        pos=[0.0, 0.0, -CALF_LENGTH],
-    )
-    foot.friction = [0.8, 0.02, 0.01]
-    # priority 1 makes the foot's friction win over the terrain's in a contact.
-    foot.priority = 1
-    foot.margin = 0.001
-    calf.add_site(name=f"{leg}{FOOT_SUFFIX}", pos=[0.0, 0.0, -CALF_LENGTH], size=[0.005, 0.0, 0.0])
+    add_foot(calf, f"{leg}{FOOT_SUFFIX}", FOOT_RADIUS, (0.0, 0.0, -CALF_LENGTH), friction=(0.8, 0.02, 0.01),
+             margin=0.001, site_size=(0.005, 0.0, 0.0))
 
 
 def _add_actuators(spec: mujoco.MjSpec) -> None:
@@ -208,16 +166,16 @@ def add_go1(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
     trunk = spec.worldbody.add_body(name=TRUNK, pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
     trunk.add_freejoint(name="root")
-    _set_inertial(
+    set_inertial(
         trunk,
         _TRUNK_MASS,
         (0.0223, 0.002, -0.0005),
         (0.0716565, 0.0630105, 0.0168101),
         quat=(-0.00342088, 0.705204, 0.000106698, 0.708996),
     )
-    _add_link_geom(trunk, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057])
-    _add_link_geom(
-        trunk, name="head_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
+    add_link_geom(trunk, **_LINK, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057])
+    add_link_geom(
+        trunk, **_LINK, name="head_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
     )
     trunk.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.0, 0.0])
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
