@@ -129,7 +129,9 @@ def _spec_factory(cfg: Any) -> tuple[Callable[[], mujoco.MjSpec], JointNames]:
         raise ValueError(f"legs names an MJCF's joints and feet; model={cfg.model!r} builds its robot in code")
     if cfg.path:
         raise ValueError(f"path={cfg.path!r} is read by model 'mjcf' only; model={cfg.model!r} builds its robot in code")
-    builder = _import_builder(BUILDERS.get(cfg.model, cfg.model if "." in cfg.model else f"{cfg.model}."))
+    if cfg.model not in BUILDERS and "." not in cfg.model:
+        raise ValueError(f"model={cfg.model!r}; valid: {sorted(BUILDERS)}, {MJCF!r} (robot.path) or module.function")
+    builder = _import_builder(BUILDERS.get(cfg.model, cfg.model))
 
     def new_spec() -> mujoco.MjSpec:
         spec = mujoco.MjSpec()
@@ -291,8 +293,9 @@ def _make_robot(cfg: Any) -> Robot:
         if getattr(cfg, field_name) is None:
             raise ValueError(f"{field_name} is missing: the robot's YAML gives it (robot.map's for an MJCF)")
     new_spec, joint_names = _spec_factory(cfg)
+    spec = new_spec()  # an MJCF's mapping errors name the missing part themselves
     try:
-        model = new_spec().compile()
+        model = spec.compile()
     except ValueError as err:  # MuJoCo's compiler errors name the element
         raise ValueError(f"model={cfg.model!r} does not compile: {str(err).strip().splitlines()[0]}") from None
     legs = tuple(_read_leg(model, leg, joint_names[leg]) for leg in _leg_order(model, joint_names))

@@ -22,7 +22,7 @@ from .base import Plant
 
 @dataclass
 class DisturbanceConfig:
-    push_impulse: float = 0.0  # N s per push (Go1: ~12.7 kg, so 4 N s is ~0.3 m/s)
+    push_impulse: float = 0.0  # N s per push (divided by the robot's mass: the velocity kick)
     push_interval_steps: int = 200
     push_duration_steps: int = 10
     friction_scale: float = 1.0  # multiplies the sliding friction of every plant geom
