@@ -259,3 +259,41 @@ def test_the_robot_fills_in_what_the_task_leaves_to_it() -> None:
         robot_config("go3")
     with pytest.raises(ConfigError, match=r"task\.waypoints\[1\]\.gait='gallop'; valid: \['in_place', 'trot', 'walk', 'walk_fast'\]"):
         compose_config(["robot=go2", "task.waypoints.1.gait=gallop"])
+
+
+def test_go2_rolls_out_on_mujoco_warp_as_on_the_cpu() -> None:
+    """The Go2's geoms (spheres, capsules, boxes) against the stairs: MuJoCo Warp (its CPU device)
+    follows the CPU backend's rollouts, as it does for the Go1 (tests/test_warp_backend.py)."""
+    pytest.importorskip("warp")
+    pytest.importorskip("mujoco_warp")
+    import torch
+
+    from mppi_torch.config import ModelConfig
+    from mppi_torch.sim.models import build_model
+    from mppi_torch.sim.mujoco_cpu import CpuRolloutBackend
+    from mppi_torch.sim.mujoco_warp import WarpRolloutBackend
+
+    B, N, H = 2, 2, 20
+    model = build_model("stairs", ModelConfig(cone="elliptic", contact_override=True), GO2)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    qpos0 = torch.tensor(np.tile(data.qpos, (B, 1)))
+    first_step = model.geom("stair_0")
+    qpos0[1, :3] = torch.tensor([first_step.pos[0], 0.0, 2 * first_step.size[2] + data.qpos[2]])  # on the first step
+    qvel0 = torch.zeros(B, model.nv, dtype=torch.float64)
+    rng = np.random.default_rng(0)
+    controls = torch.tensor(model.key("home").ctrl + 0.15 * rng.standard_normal((B, N, H, model.nu)))
+    cpu = CpuRolloutBackend(model, nthread=1)
+    try:
+        ref_qpos, _ = cpu.rollout_states(qpos0, qvel0, controls)
+    finally:
+        cpu.close()
+    seen = []
+    warp = WarpRolloutBackend(model, B, N, H, device="cpu")
+    try:
+        warp.rollout_costs(qpos0, qvel0, controls, lambda qpos, qvel, ctrl, steps: seen.append(qpos.clone()) or qpos[..., 2].double())
+        warp.check_overflow()
+    finally:
+        warp.close()
+    qpos = torch.cat(seen, dim=2).double()
+    assert (qpos - ref_qpos).abs().max().item() < 1e-3  # float32 and Warp's solver tolerance against float64 MuJoCo
