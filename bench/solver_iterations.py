@@ -22,7 +22,7 @@ import torch
 
 from mppi_torch.config import build_robot
 from mppi_torch.compose import compose_config
-from mppi_torch.episode import build_sampler
+from mppi_torch.episode import build_sampler, on_robot
 from mppi_torch.sim.models import build_model
 
 
@@ -69,7 +69,7 @@ def main() -> None:
     steps = np.linspace(0, len(trace["qpos"]) - args.horizon - 1, args.states).astype(int)
     sampler = build_sampler(cfg)
     generator = torch.Generator().manual_seed(0)
-    sigma = torch.tensor(cfg.task.noise_sigma["walk"] * 4, dtype=torch.float64)
+    sigma = torch.tensor(list(on_robot(cfg)[0].task.noise_sigma["walk"]) * 4, dtype=torch.float64)
     starts = []
     for step in steps:
         applied = torch.as_tensor(trace["ctrl"][step : step + args.horizon], dtype=torch.float64)

@@ -105,10 +105,13 @@ def test_warp_plant_state_round_trip_on_warps_cpu_device():
     from mppi_torch.sim.models import build_model
     from mppi_torch.sim.mujoco_warp import WarpPlant
 
+    from mppi_torch.config import build_robot
+
     cfg = compose_config([])
     model = build_model(cfg.task.terrain, cfg.task.plant_model)
-    plant = WarpPlant(model, 2, cfg.task.start_keyframe, device="cpu")
-    ctrl = torch.tensor(model.key(cfg.task.start_keyframe).ctrl, dtype=torch.float32).expand(2, -1) + 0.1
+    keyframe = build_robot(cfg.robot).start_keyframe  # the task leaves it to the robot
+    plant = WarpPlant(model, 2, keyframe, device="cpu")
+    ctrl = torch.tensor(model.key(keyframe).ctrl, dtype=torch.float32).expand(2, -1) + 0.1
     active = torch.tensor([True, True])
     try:
         plant.step(ctrl, active)
