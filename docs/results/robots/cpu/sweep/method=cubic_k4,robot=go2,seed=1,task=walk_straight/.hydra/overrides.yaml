@@ -1,0 +1,6 @@
+- robot=go2
+- task=walk_straight
+- method=cubic_k4
+- seed=1
+- save_trace=False
+- progress=False

@@ -1,0 +1,6 @@
+- robot=go2
+- task=stairs
+- method=cubic_k4
+- seed=2
+- save_trace=False
+- progress=False
