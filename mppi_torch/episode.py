@@ -13,19 +13,18 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 import torch
 
 from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save_checkpoint, set_generator_states
-from .config import MPPIConfig, OptimizerConfig, RunConfig, SamplerConfig, check_device_present
+from .config import MPPIConfig, OptimizerConfig, RunConfig, SamplerConfig, build_robot, check_device_present
 from .controller import SamplingController
 from .interrupts import Interrupted, StopSignals
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .optimizers import build_optimizer
 from .realtime import Latency, RealtimeLoop, resolve_latency
-from .robots import CTRL_MAX, CTRL_MIN
 from .samplers import Sampler, build_from_config, sampler_class
 from .sim.base import Plant, RolloutBackend
 from .sim.cuda_sections import CUDA_SECTIONS
@@ -33,7 +32,11 @@ from .sim.disturbances import DisturbanceConfig, DisturbedPlant, perturb_plant_m
 from .sim.models import build_model
 from .sim.threads import set_torch_threads, torch_threads_for
 from .tasks.cost import LocomotionCost
+from .tasks.on_robot import task_for_robot
 from .tasks.tracker import WaypointTracker
+
+if TYPE_CHECKING:
+    from .robots import Robot
 
 DTYPES = {"float32": torch.float32, "float64": torch.float64}
 
@@ -47,7 +50,7 @@ class EpisodeResult:
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
     # the closed loop's latency (mppi_torch.realtime): its model, steps (measured: the median over the
     # job's plans) and ms (bench: the bench's; measured: the plans' mean)
-    latency: Latency = field(default_factory=lambda: Latency("off", 0, float("nan"), ""))
+    latency: Latency = field(default_factory=lambda: Latency("off", 0, 0.0, "none"))
 
 
 @dataclass(frozen=True)
@@ -60,11 +63,19 @@ class EpisodeSpec:
     optimizer: OptimizerConfig | None = None  # None: the run config's optimizer
 
 
+def on_robot(cfg: RunConfig) -> tuple[RunConfig, "Robot"]:
+    """The run's robot, and the run config with its task as a run on that robot reads it
+    (`task_for_robot`: the robot's noise, nominal, keyframe and standing height filled in)."""
+    robot = build_robot(cfg.robot)
+    return dataclasses.replace(cfg, task=task_for_robot(cfg.task, robot)), robot
+
+
 def build_sampler(cfg: RunConfig, sampler_cfg: SamplerConfig | None = None) -> Sampler:
-    """A sampler with the first waypoint's gait noise and the Go1 actuator limits."""
+    """A sampler with the first waypoint's gait noise and the robot's control limits."""
+    cfg, robot = on_robot(cfg)
     first_gait = cfg.task.waypoints[0].gait
-    sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), len(CTRL_MIN))
-    sampler = build_from_config(sampler_cfg or cfg.sampler, cfg.mppi.horizon, sigma, CTRL_MIN, CTRL_MAX)
+    sigma = np.resize(np.asarray(cfg.task.noise_sigma[first_gait], dtype=np.float64), robot.action_dim)
+    sampler = build_from_config(sampler_cfg or cfg.sampler, cfg.mppi.horizon, sigma, robot.ctrl_min, robot.ctrl_max)
     return sampler.to(device=cfg.backend.device, dtype=DTYPES[cfg.backend.dtype])
 
 
@@ -119,7 +130,8 @@ def build_backend(cfg: RunConfig, batch_size: int, seeds: Sequence[int] | None =
     num_samples: the rollouts per controller of one backend call (default mppi.num_samples; fewer
     for optimizers that split the budget over several rounds).
     """
-    planner = build_model(cfg.task.terrain, cfg.task.planner_model)
+    cfg, robot = on_robot(cfg)
+    planner = build_model(cfg.task.terrain, cfg.task.planner_model, robot)
     plant_model = build_plant_model(cfg)
     substeps = round(cfg.task.control_period / cfg.task.plant_model.timestep)
     if cfg.backend.name == "cpu":
@@ -150,7 +162,7 @@ def _disturbance(cfg: RunConfig) -> DisturbanceConfig:
 
 def build_plant_model(cfg: RunConfig):
     """The plant's MjModel: the task's plant_model physics with the model-level disturbances."""
-    return perturb_plant_model(build_model(cfg.task.terrain, cfg.task.plant_model), _disturbance(cfg))
+    return perturb_plant_model(build_model(cfg.task.terrain, cfg.task.plant_model, build_robot(cfg.robot)), _disturbance(cfg))
 
 
 @dataclass
@@ -185,14 +197,14 @@ class _LoopState:
         """The job's latency as rows record it: a measured latency's median steps and mean ms over
         the plans (the first of a process, which loads kernels, left out)."""
         if self.realtime is None:
-            return Latency("off", 0, float("nan"), "")
+            return Latency("off", 0, 0.0, "none")
         latency = self.realtime.latency
         if latency.steps is not None:
             return latency
         planned = self.trace["planned"] & ~self.trace["timing_warmup"]
         ms = self.trace["iter_ms"][planned]
         steps = self.realtime.latencies[1:] or self.realtime.latencies
-        return Latency(latency.model, int(np.median(steps)) if steps else 0, float(ms.mean()) if ms.size else float("nan"),
+        return Latency(latency.model, int(np.median(steps)) if steps else 0, float(ms.mean()) if ms.size else 0.0,
                        latency.source)
 
     def restore(self, saved: dict) -> int:
@@ -405,6 +417,8 @@ def run_episodes(
     checkpoint_every_s > 0) at the end of the control step and `Interrupted` is raised.
     """
     check_device_present(cfg.backend.device)
+    job_cfg = cfg  # the job as given names its checkpoint
+    cfg, robot = on_robot(cfg)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
     if B == 0:
@@ -412,7 +426,7 @@ def run_episodes(
     device, dtype = torch.device(cfg.backend.device), DTYPES[cfg.backend.dtype]
     like = dict(device=device, dtype=dtype)
     owns = backend is None
-    H, m = cfg.mppi.horizon, len(CTRL_MIN)
+    H, m = cfg.mppi.horizon, robot.action_dim
     with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
         groups = _controller_groups(cfg, episodes, like)
         N = max(group.controller.samples_per_iteration for group in groups)  # rollouts per controller and call
@@ -420,7 +434,7 @@ def run_episodes(
             backend, plant = build_backend(cfg, B, [ep.seed for ep in episodes], num_samples=N)
         planner = _Planner(groups, backend, LocomotionCost(cfg.task.cost, B, H, **like), torch.empty(B, N, H, m, **like),
                            torch.empty(B, m, **like), like, cfg.task.plan_steps_per_control)
-        tracker = WaypointTracker(cfg.task, B)
+        tracker = WaypointTracker(cfg.task, B, robot)
         plant.reset()
 
     T = cfg.max_steps
@@ -428,7 +442,7 @@ def run_episodes(
                       np.array([""] * B, dtype=object), np.ones(B, dtype=bool), _realtime_loop(cfg, groups, planner))
     # the timing fence waits for this thread's stream only, so episode threads on other streams overlap
     sync = torch.cuda.current_stream(device).synchronize if device.type == "cuda" else (lambda: None)
-    fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""
+    fingerprint = job_fingerprint(job_cfg, episodes) if checkpoint is not None else ""
     saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     first_step = 0
     if saved is not None:

@@ -88,7 +88,8 @@ def bench_source(path: str | os.PathLike) -> str:
 @dataclass
 class Latency:
     """A run's latency model, resolved: the model's name, the fixed steps (None: measured per plan),
-    the bench ms behind them (NaN where none) and the source's name for labels and rows."""
+    the ms behind them (the bench's; for fixed steps those steps' time, 0 for none) and the source's
+    name for labels and rows."""
 
     model: str
     steps: Optional[int]
@@ -105,11 +106,11 @@ def resolve_latency(settings, backend: str, task: str, planner: str, num_samples
     planner preset, N and control period (s). ValueError for a bench without the point."""
     model = settings.latency
     if model == "off":
-        return Latency("off", 0, math.nan, "")
+        return Latency("off", 0, 0.0, "none")
     if model == "fixed":
-        return Latency("fixed", int(settings.steps), math.nan, f"{int(settings.steps)} steps")
+        return Latency("fixed", int(settings.steps), 1e3 * control_period * int(settings.steps), f"{int(settings.steps)} steps")
     if model == "measured":
-        return Latency("measured", None, math.nan, "measured")
+        return Latency("measured", None, 0.0, "measured")
     ms = bench_latency_ms(settings.bench, settings.bench_backend or backend, task, planner, num_samples)
     return Latency("bench", latency_steps(ms, control_period), ms, settings.machine or bench_source(settings.bench))
 

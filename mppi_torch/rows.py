@@ -14,7 +14,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Sequence
 
-from .config import BOOKKEEPING_KEYS, DisturbanceSettings, ModelConfig, MPPISettings, SamplerConfig, contact_solref_label
+from .config import (
+    BOOKKEEPING_KEYS,
+    DEFAULT_ROBOT,
+    DisturbanceSettings,
+    ModelConfig,
+    MPPISettings,
+    SamplerConfig,
+    contact_solref_label,
+)
 from .labels import method_of, qualifier, with_qualifiers
 from .versions import VERSION_COLUMNS, installed_versions
 
@@ -61,6 +69,9 @@ COLUMNS: tuple[Column, ...] = (
     Column("num_knots", "int", config_keys=("sampler.num_knots",), always=True),
     _setting("seed", "int", "seed", always=True),
     Column("backend", "str", config_keys=("backend", "backend.name", "backend.device"), identity=True, always=True),
+    # the robot (conf/robot/); rows from before robots were the Go1's. Another robot's file or map
+    # (robot.path, robot.map) is no column: it stays in the variant, so two files never pool
+    Column("robot", "str", DEFAULT_ROBOT, config_keys=("robot", "robot.name"), identity=True),
     _setting("N", "int", "mppi.num_samples", always=True),
     _setting("H", "int", "mppi.horizon", always=True),
     _setting("lambda", "float", "mppi.temperature", always=True),
@@ -91,11 +102,11 @@ COLUMNS: tuple[Column, ...] = (
     # the closed loop's latency (mppi_torch.realtime): its model ('off': the world waits for the planner),
     # where it comes from (a machine's bench, 'N steps', 'measured'), in control steps and in ms
     Column("realtime", "str", "off", config_keys=("realtime.latency",), identity=True),
-    Column("latency_source", "str", "", config_keys=("latency", "realtime.steps", "realtime.bench", "realtime.bench_backend",
+    Column("latency_source", "str", "none", config_keys=("latency", "realtime.steps", "realtime.bench", "realtime.bench_backend",
                                                      "realtime.machine"), identity=True),
     _setting("latency_plan_from", "str", "realtime.plan_from", "predicted"),
     Column("latency_steps", "int", 0),
-    Column("latency_ms", "float"),
+    Column("latency_ms", "float", 0.0),
     Column("batch_size", "int", config_keys=("num_episodes",), always=True),
     *(Column(name, "str") for name in VERSION_COLUMNS),
     # the episode's outcome (mppi_torch.metrics.EpisodeMetrics), and a crashed run's error
@@ -168,6 +179,8 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
         latency = run_latency(cfg)
     if not latency.off:  # a latency-charged closed loop: whose latency (its steps vary with N: a column)
         method = with_qualifiers(method, [qualifier("realtime", latency.source)])
+    if cfg.robot.name != DEFAULT_ROBOT:  # so is another robot: its episodes never pool with the Go1's
+        method = with_qualifiers(method, [qualifier("robot", cfg.robot.name)])
     return {
         "task": cfg.task.name,
         "method": f"{method} [{variant}]" if variant else method,
@@ -178,6 +191,7 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
         "num_knots": cfg.mppi.horizon if per_step else sampler.num_knots,
         "seed": seed,
         "backend": cfg.backend.name,
+        "robot": cfg.robot.name,
         "N": cfg.mppi.num_samples,
         "H": cfg.mppi.horizon,
         "lambda": cfg.mppi.temperature,

@@ -210,8 +210,10 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     for col in FLOAT_COLUMNS:
         df[col] = pd.to_numeric(df[col], errors="coerce").astype(float)
     for col, default in DEFAULTS_OF_LATER_SETTINGS.items():
-        if col in df.columns:
+        if col in df.columns:  # missing, or written empty before the column had its default
             df[col] = df[col].fillna(default)
+            if isinstance(default, str):
+                df[col] = df[col].replace("", default)
     for col in INT_COLUMNS:
         values = pd.to_numeric(df[col], errors="coerce")
         df[col] = values.astype("int64") if values.notna().all() else values.round().astype("Int64")
