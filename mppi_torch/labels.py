@@ -94,9 +94,25 @@ def optimizer_label(optimizer) -> str:
     return optimizer_class(optimizer._target_).label_for(**dict(optimizer.params or {}))
 
 
+def optimizer_qualifiers(optimizer) -> list[str]:
+    """The qualifiers of an `OptimizerConfig`'s params that differ from its class's defaults
+    (``std_floor=1``): two settings of one optimizer are two methods."""
+    import inspect
+
+    from .optimizers import optimizer_class
+
+    defaults = {name: p.default for name, p in inspect.signature(optimizer_class(optimizer._target_)).parameters.items()
+                if p.default is not inspect.Parameter.empty}
+    return [qualifier(k, v) for k, v in sorted((optimizer.params or {}).items()) if k not in defaults or defaults[k] != v]
+
+
 def method_of(sampler, optimizer=None) -> str:
-    """The method name of a sampler under an optimizer: 'CEM / CubicSpline-k4', or the sampler's
-    label alone under MPPI (or no optimizer)."""
+    """The method name of a sampler under an optimizer: 'CEM / CubicSpline-k4' (with the optimizer's
+    params that differ from its defaults as qualifiers), or the sampler's label alone under MPPI
+    (or no optimizer)."""
     name = sampler_label(sampler)
-    prefix = optimizer_label(optimizer) if optimizer is not None else ""
-    return f"{prefix} / {name}" if prefix else name
+    if optimizer is None:
+        return name
+    prefix = optimizer_label(optimizer)
+    method = f"{prefix} / {name}" if prefix else name
+    return with_qualifiers(method, optimizer_qualifiers(optimizer))

@@ -153,7 +153,8 @@ def variant_label(overrides: Sequence[str], ignore: Sequence[str] = DIRNAME_EXCL
     kept = []
     for override in overrides:
         key = override.split("=", 1)[0].lstrip("+~")
-        if key in recorded or key in ignore or key.startswith(("hydra.", "hydra/")):
+        # an optimizer's own params are qualifiers of its method label (labels.optimizer_qualifiers)
+        if key in recorded or key in ignore or key.startswith(("hydra.", "hydra/", "optimizer.params.")):
             continue
         kept.append(override.lstrip("+"))
     return ",".join(sorted(kept))

@@ -224,6 +224,8 @@ def test_rows_and_labels_name_the_optimizer_and_mppi_rows_keep_the_papers_label(
     assert (row["method"], row["optimizer"], row["iterations"], row["N"]) == ("DIAL / ZOH-k4", "dial", 2, 30)
     cem = compose_config(["optimizer=cem", "planner=impratio10"])
     assert result_row(cem, cem.sampler, 0, 1)["method"] == "CEM / CubicSpline-k4 (planner=impratio10)"
+    floor = compose_config(["optimizer=cem", "optimizer.params.std_floor=1.0"])  # another setting: another method
+    assert result_row(floor, floor.sampler, 0, 1)["method"] == "CEM / CubicSpline-k4 (std_floor=1)"
 
 
 def test_mixed_optimizers_in_one_batch_equal_each_episode_alone():
