@@ -17,10 +17,7 @@ from omegaconf import DictConfig
 
 from .compose import CONF_DIR, config_groups, register_configs, to_run_config
 from .config import ConfigError, RunConfig, check_device_present, check_overrides
-from .interrupts import StopSignals
-
-# the process's SIGINT / SIGTERM requests while main() runs the jobs (jobs.execute reads it)
-STOP = StopSignals()
+from .interrupts import STOP
 
 
 def run_config_or_exit(cfg: DictConfig) -> RunConfig:

@@ -61,3 +61,10 @@ class StopSignals:
     def __exit__(self, *exc) -> None:
         for s, handler in self._previous.items():
             signal.signal(s, handler)
+
+
+# The process's SIGINT / SIGTERM requests while `mppi-run` runs its jobs: `app.main` enters it, and the
+# jobs read it, those a launcher runs in threads too (`hydra/launcher=streams`). It lives here, not in
+# the app, so that `python -m mppi_torch.app` (whose module is then __main__, a second copy of the
+# app) and its launcher share one.
+STOP = StopSignals()

@@ -103,3 +103,25 @@ def test_a_stop_request_waits_for_the_step_and_a_second_signal_stops_at_once():
         assert stop.forced == signal.SIGINT
     assert signal.getsignal(signal.SIGTERM) is before  # the previous handlers are back
     assert Interrupted(signal.SIGINT, 5, None).exit_code == 130 and Interrupted(signal.SIGTERM, 5, None).exit_code == 143
+
+
+@pytest.mark.slow
+def test_sigterm_stops_every_job_of_a_streams_sweep_and_the_rerun_continues(tmp_path):
+    sweep = tmp_path / "sweep"
+    # two jobs as threads of one process, long enough that both are in flight when the signal lands
+    args = ["-m", "hydra/launcher=streams", "seed=0,1", "max_steps=3000", "mppi.num_samples=8", "backend.nthread=1",
+            "progress=false", "save_trace=false", "checkpoint_every_s=1000", f"hydra.sweep.dir={sweep}"]
+    proc = start(args, tmp_path)
+    deadline = time.monotonic() + 300
+    while len(list(sweep.glob("*/config.yaml"))) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # both past their first control step
+    assert proc.poll() is None, "the sweep ended before the signal: " + proc.communicate()[1]
+    os.kill(proc.pid, signal.SIGTERM)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 143, err
+    assert "mppi-run: stopped by SIGTERM; " in err and "Traceback" not in err
+    assert len(list(sweep.glob("*/checkpoint.pt"))) == 2 and not list(sweep.glob("*/results.json"))
+    again = rerun(args, tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert len(list(sweep.glob("*/results.json"))) == 2 and "continues from its checkpoint" in again.stdout

@@ -81,6 +81,7 @@ class StreamsLauncher(Launcher):
         return _Job(idx, list(overrides), sweep_config, task_cfg, output_dir, run_config_or_exit(task_cfg))
 
     def _run(self, job: _Job) -> JobReturn:
+        from mppi_torch.interrupts import STOP
         from mppi_torch.jobs import execute
         from mppi_torch.sim.cuda_sections import own_stream
 
@@ -93,7 +94,9 @@ class StreamsLauncher(Launcher):
             _save_config(job.config.hydra.overrides.task, "overrides.yaml", hydra_dir)
         try:
             with own_stream(job.run.backend.device):
-                ret.return_value = execute(job.run, job.output_dir, multirun=True)
+                # the process's SIGINT / SIGTERM: every job thread stops at its next control step, saving
+                # its episodes where checkpoints are on, and the first to stop exits the sweep (130 / 143)
+                ret.return_value = execute(job.run, job.output_dir, multirun=True, stop=STOP)
             ret.status = JobStatus.COMPLETED
         except Exception as err:  # execute records run failures itself; this is a bug in the launch
             ret.return_value = err
