@@ -55,6 +55,8 @@ from mppi_torch.sim.mujoco_cpu import full_state_template
 from mppi_torch.sim.threads import torch_threads_for
 from mppi_torch.versions import installed_versions
 
+from timing import cpu_model
+
 BARE_ROLLOUT = Path(__file__).resolve().parent / "bare_rollout.py"
 
 
@@ -217,16 +219,6 @@ def torch_threads_override(name: str, cores: int) -> str:
     if name == "policy":
         return "null"
     return str(cores if name == "cores" else int(name))
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def main() -> None:

@@ -27,11 +27,12 @@ import argparse
 import hashlib
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from timing import cpu_model
 
 QUANTITIES = ("references", "noise", "controls", "rollout_states", "stage_cost", "costs", "weights", "action", "nominal",
               "plant")
@@ -153,16 +154,6 @@ def first_difference(a: list[dict], b: list[dict]) -> dict | None:
     return None
 
 
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", default="stairs")
@@ -197,7 +188,7 @@ def main() -> None:
         runs[name] = json.loads(proc.stdout)
         if args.out is not None:
             args.out.mkdir(parents=True, exist_ok=True)
-            (args.out / f"{name}.json").write_text(json.dumps({"cpu": cpu_name(), "env": environments[name], **runs[name]}))
+            (args.out / f"{name}.json").write_text(json.dumps({"cpu": cpu_model(), "env": environments[name], **runs[name]}))
 
     def reference_of(name: str) -> list[dict] | None:
         if args.reference is None:
@@ -208,7 +199,7 @@ def main() -> None:
         return json.loads(path.read_text())["fingerprints"] if path.is_file() else None
 
     summary = {
-        "cpu": cpu_name(), "cores": os.cpu_count(), "task": args.task, "method": args.method, "seed": args.seed,
+        "cpu": cpu_model(), "cores": os.cpu_count(), "task": args.task, "method": args.method, "seed": args.seed,
         "versions": {**runs[names[0]]["versions"], "numpy_version": runs[names[0]]["numpy"]}, "variants": {},
     }
     for name, run in runs.items():

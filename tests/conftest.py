@@ -29,3 +29,27 @@ def batched_and_alone(cfg, specs) -> list[tuple]:
     from mppi_torch.episode import run_episodes
 
     return [(batched, run_episodes(cfg, [spec])[0]) for spec, batched in zip(specs, run_episodes(cfg, specs))]
+
+
+def killed_then_resumed(cfg, episodes, kill_step: int, checkpoint) -> tuple[list, dict]:
+    """Run `episodes` until control step `kill_step` raises out of the loop (a killed process, a
+    checkpoint saved after every step), then again from that checkpoint: (the resumed results, the
+    checkpoint's state as it was saved)."""
+    import pytest
+
+    from mppi_torch.checkpoint import job_fingerprint, load_checkpoint
+    from mppi_torch.episode import EpisodeSpec, run_episodes
+
+    episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
+
+    class Killed(Exception):
+        pass
+
+    def kill(step, active):
+        if step == kill_step:
+            raise Killed(step)
+
+    with pytest.raises(Killed):
+        run_episodes(cfg, episodes, progress=kill, checkpoint=checkpoint, checkpoint_every_s=1e-9)
+    saved = load_checkpoint(checkpoint, job_fingerprint(cfg, episodes))
+    return run_episodes(cfg, episodes, checkpoint=checkpoint), saved

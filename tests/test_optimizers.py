@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 import torch
 
-from mppi_torch.checkpoint import job_fingerprint, load_checkpoint
 from mppi_torch.compose import compose_config, sampler_config
 from mppi_torch.config import ConfigError, MPPIConfig, OptimizerConfig
 from mppi_torch.controller import SamplingController
@@ -18,7 +17,7 @@ from mppi_torch.optimizers.dial import normalized_cost_weights
 from mppi_torch.rows import result_row
 from mppi_torch.samplers import make_sampler
 
-from conftest import batched_and_alone
+from conftest import batched_and_alone, killed_then_resumed
 
 BUILT_IN = ("mppi", "predictive", "cem", "dial", "adaptive_cov")
 SAMPLERS = (("cubic", 4), ("cubic", 8), ("bezier", 4), ("linear", 10), ("normal", None), ("mppi_torch.samplers.zoh.ZOHSampler", 4))
@@ -247,20 +246,8 @@ def test_a_killed_cem_and_dial_batch_resumes_bit_for_bit(tmp_path):
     dial = OptimizerConfig("mppi_torch.optimizers.DIAL", {"iterations": 2, "initial_iterations": 3})
     episodes = [EpisodeSpec(0), EpisodeSpec(1, None, dial)]
     uninterrupted = run_episodes(cfg, episodes)
-
-    class Killed(Exception):
-        pass
-
-    def kill(step, active):
-        if step == 4:
-            raise Killed
-
-    checkpoint = tmp_path / "checkpoint.pt"
-    with pytest.raises(Killed):
-        run_episodes(cfg, episodes, progress=kill, checkpoint=checkpoint, checkpoint_every_s=1e-9)
-    saved = load_checkpoint(checkpoint, job_fingerprint(cfg, episodes))
-    assert any(key.startswith("optimizer.") for key in saved["controllers"][0])
-    resumed = run_episodes(cfg, episodes, checkpoint=checkpoint)
+    resumed, saved = killed_then_resumed(cfg, episodes, 4, tmp_path / "checkpoint.pt")
+    assert saved["step"] == 4 and any(key.startswith("optimizer.") for key in saved["controllers"][0])
     for r, u in zip(resumed, uninterrupted):
         np.testing.assert_array_equal(r.trace["qpos"], u.trace["qpos"])
 

@@ -13,6 +13,8 @@ from mppi_torch.episode import run_episodes
 from mppi_torch.realtime import Latency, RealtimeLoop, bench_latency_ms, latency_steps
 from mppi_torch.rows import result_row
 
+from conftest import killed_then_resumed
+
 FAST = ["max_steps=24", "mppi.num_samples=8", "mppi.horizon=12", "backend.nthread=1"]
 
 
@@ -114,18 +116,8 @@ def test_a_measured_latency_comes_from_each_plans_wall_time():
 def test_a_killed_latency_charged_episode_resumes_bit_for_bit(tmp_path):
     cfg = compose_config(FAST + ["realtime.latency=fixed", "realtime.steps=3"])
     uninterrupted = run_episodes(cfg, [0, 1])
-
-    class Killed(Exception):
-        pass
-
-    def kill(step, active):
-        if step == 10:
-            raise Killed
-
-    checkpoint = tmp_path / "checkpoint.pt"
-    with pytest.raises(Killed):
-        run_episodes(cfg, [0, 1], progress=kill, checkpoint=checkpoint, checkpoint_every_s=1e-9)
-    resumed = run_episodes(cfg, [0, 1], checkpoint=checkpoint)
+    resumed, saved = killed_then_resumed(cfg, [0, 1], 10, tmp_path / "checkpoint.pt")
+    assert saved["step"] == 10 and saved["realtime"]["next_plan"] == 12  # the plan started at 9 lands at 12
     for r, u in zip(resumed, uninterrupted):
         np.testing.assert_array_equal(r.trace["qpos"], u.trace["qpos"])
         np.testing.assert_array_equal(r.trace["planned"], u.trace["planned"])

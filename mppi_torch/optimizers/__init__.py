@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from .adaptive import COVARIANCES, AdaptiveCovariance
-from .base import Optimizer, registered_optimizers
+from .base import REGISTRY, Optimizer, registered_optimizers
 from .cem import CEM
 from .dial import DIAL
 from .mppi import MPPI, WEIGHTINGS, check_temperature, mppi_weights, weighted_mean
@@ -26,23 +26,7 @@ from .predictive import PredictiveSampling
 def optimizer_class(target: str) -> type[Optimizer]:
     """The optimizer class a config's ``_target_`` names ("mppi_torch.optimizers.CEM", imported by
     Hydra's `get_class`), or a registered config name ("cem"). ValueError otherwise."""
-    if "." in target:
-        from hydra.utils import get_class
-
-        try:
-            cls = get_class(target)
-        except Exception as err:  # ImportError, AttributeError, Hydra's wrapping of either
-            raise ValueError(f"_target_={target!r} cannot be imported ({type(err).__name__}); an optimizer class is "
-                             "named by its module path in an installed package, e.g. mppi_torch.optimizers.CEM") from None
-    else:
-        known = registered_optimizers()
-        if target not in known:
-            raise ValueError(f"unknown optimizer {target!r}; choose one of {sorted(known)} (a plug-in's by its class "
-                             "path, e.g. their_pkg.MyOptimizer)")
-        cls = known[target]
-    if not (isinstance(cls, type) and issubclass(cls, Optimizer)):
-        raise ValueError(f"_target_={target!r} is not a subclass of mppi_torch.optimizers.Optimizer")
-    return cls
+    return REGISTRY.resolve(target, Optimizer)
 
 
 def make_optimizer(name: str, settings: Any, **params: Any) -> Optimizer:

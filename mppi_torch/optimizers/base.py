@@ -17,26 +17,18 @@ from typing import Any, ClassVar, Mapping, Sequence
 
 import torch
 
+from ..registry import LeafRegistry
 from ..samplers import SampleBatch, Sampler
 
 # config name -> optimizer class, filled by Optimizer.__init_subclass__
-_REGISTRY: dict[str, type] = {}
-
-
-def _register(cls: type) -> None:
-    """Register an optimizer class by its name; a second class may not take a name already taken
-    (the same class defined again, as a reloaded module does, replaces its old self)."""
-    known = _REGISTRY.get(cls.name)
-    if known is not None and f"{known.__module__}.{known.__qualname__}" != f"{cls.__module__}.{cls.__qualname__}":
-        raise ValueError(f"optimizer name {cls.name!r} of {cls.__module__}.{cls.__qualname__} is taken by "
-                         f"{known.__module__}.{known.__qualname__}; give the class another name")
-    _REGISTRY[cls.name] = cls
+REGISTRY = LeafRegistry("optimizer", "mppi_torch.optimizers.Optimizer", "mppi_torch.optimizers.CEM",
+                        "their_pkg.module.TheirOptimizer")
 
 
 def registered_optimizers() -> dict[str, type]:
     """The optimizer classes defined so far by config name (the built-in ones once
     `mppi_torch.optimizers` is imported; a plug-in's once its module is)."""
-    return dict(_REGISTRY)
+    return REGISTRY.known()
 
 
 class Optimizer(abc.ABC):
@@ -68,7 +60,7 @@ class Optimizer(abc.ABC):
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
         if cls.name:
-            _register(cls)
+            REGISTRY.register(cls)
 
     def __init__(self, num_samples: int) -> None:
         from ..samplers.bases import is_integer

@@ -15,7 +15,7 @@ from typing import Any, Mapping, Sequence
 
 from .bases import (SPLINE_BOUNDARY_CONDITIONS, bezier_basis, check_horizon, check_knots, cubic_spline_basis, is_integer,
                     knot_indices, linear_interp_basis)
-from .base import NOISE_SCALE_MODES, SampleBatch, Sampler, registered_samplers
+from .base import NOISE_SCALE_MODES, REGISTRY, SampleBatch, Sampler, registered_samplers
 from .builtin import BezierSampler, CubicSplineSampler, LinearInterpSampler, NormalSampler
 from .zoh import ZOHSampler
 from .noise import (discrete_orthonormal_polynomials, knot_noise_factor, per_step_variance_ratio, polynomial_noise_spectrum,
@@ -25,30 +25,7 @@ from .noise import (discrete_orthonormal_polynomials, knot_noise_factor, per_ste
 def sampler_class(target: str) -> type[Sampler]:
     """The strategy class a config's ``_target_`` names ("mppi_torch.samplers.CubicSplineSampler",
     imported by Hydra's `get_class`), or a registered config name ("cubic"). ValueError otherwise."""
-    if "." in target:
-        import logging
-
-        from hydra.utils import get_class
-
-        # get_class logs a multi-line error of its own before it raises; the ValueError says it in one line
-        hydra_log = logging.getLogger("hydra.utils")
-        was_disabled, hydra_log.disabled = hydra_log.disabled, True
-        try:
-            cls = get_class(target)
-        except Exception as err:  # ImportError, AttributeError, Hydra's wrapping of either
-            raise ValueError(f"_target_={target!r} cannot be imported ({type(err).__name__}); a sampler class is named "
-                             "by its module path in an installed package, e.g. mppi_torch.samplers.CubicSplineSampler") from None
-        finally:
-            hydra_log.disabled = was_disabled
-    else:
-        known = registered_samplers()
-        if target not in known:
-            raise ValueError(f"unknown sampler {target!r}; choose one of {sorted(known)}, or name a plug-in "
-                             "by its class path (their_pkg.module.StepSampler)")
-        cls = known[target]
-    if not (isinstance(cls, type) and issubclass(cls, Sampler)):
-        raise ValueError(f"_target_={target!r} is not a subclass of mppi_torch.samplers.Sampler")
-    return cls
+    return REGISTRY.resolve(target, Sampler)
 
 
 def make_sampler(

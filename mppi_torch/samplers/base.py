@@ -13,29 +13,21 @@ import numpy as np
 import torch
 from torch import nn
 
+from ..registry import LeafRegistry
 from .bases import check_knots, knot_indices
 from .noise import knot_noise_factor, variance_matching_scale
 
 NOISE_SCALE_MODES = ("paper", "matched")  # knot sigma as configured / variance-matched to Normal
 
 # config name -> strategy class, filled by Sampler.__init_subclass__
-_REGISTRY: dict[str, type] = {}
-
-
-def _register(cls: type) -> None:
-    """Register a strategy class by its name; a second class may not take a name already taken
-    (the same class defined again, as a reloaded module does, replaces its old self)."""
-    known = _REGISTRY.get(cls.name)
-    if known is not None and f"{known.__module__}.{known.__qualname__}" != f"{cls.__module__}.{cls.__qualname__}":
-        raise ValueError(f"sampler name {cls.name!r} of {cls.__module__}.{cls.__qualname__} is taken by "
-                         f"{known.__module__}.{known.__qualname__}; give the class another name")
-    _REGISTRY[cls.name] = cls
+REGISTRY = LeafRegistry("sampler", "mppi_torch.samplers.Sampler", "mppi_torch.samplers.CubicSplineSampler",
+                        "their_pkg.module.StepSampler")
 
 
 def registered_samplers() -> dict[str, type]:
     """The strategy classes defined so far by config name (the built-in ones once
     `mppi_torch.samplers` is imported; a plug-in's once its module is)."""
-    return dict(_REGISTRY)
+    return REGISTRY.known()
 
 
 @dataclass
@@ -90,7 +82,7 @@ class Sampler(nn.Module, metaclass=abc.ABCMeta):
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
         if cls.name:
-            _register(cls)
+            REGISTRY.register(cls)
 
     def __init__(
         self,
