@@ -1,0 +1,7 @@
+- task=walk_straight
+- batch=optimizer_k4
+- optimizers=one_round
+- experiment=optimizers_batched
+- batch_samplers=[{_target_:mppi_torch.samplers.CubicSplineSampler,num_knots:4}]
+- save_trace=False
+- checkpoint_every_s=0

@@ -1,0 +1,10 @@
+- task=stairs
+- latency=cpu2
+- mppi.num_samples=256
+- method=cubic_k4
+- seed=0
+- experiment=realtime
+- backend.nthread=1
+- progress=False
+- save_trace=False
+- checkpoint_every_s=0

@@ -1,0 +1,8 @@
+- task=stairs
+- latency=h100
+- mppi.num_samples=4096
+- experiment=realtime_batched
+- batch=realtime_k4
+- progress=True
+- save_trace=False
+- checkpoint_every_s=0

@@ -1,0 +1,7 @@
+- task=stairs
+- latency=cpu16
+- mppi.num_samples=1024
+- experiment=realtime_batched
+- progress=True
+- save_trace=False
+- checkpoint_every_s=0
