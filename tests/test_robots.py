@@ -75,7 +75,9 @@ def test_go2_stands_up_from_its_crouch_on_flat_ground() -> None:
         mujoco.mj_step(m, d)
     # feet 0.27 m below the hips, plus the foot radius
     assert d.qpos[2] == pytest.approx(0.27 + go2.FOOT_RADIUS, abs=0.03)
-    assert 1 - 2 * (d.qpos[4] ** 2 + d.qpos[5] ** 2) > np.cos(np.deg2rad(3.0))
+    # the trunk's z axis within 3 degrees of vertical: cos(tilt) = 1 - 2 (qx^2 + qy^2)
+    cos_tilt = 1 - 2 * (d.qpos[4] ** 2 + d.qpos[5] ** 2)
+    assert cos_tilt > np.cos(np.deg2rad(3.0))
 
 
 # --- a user's MJCF --------------------------------------------------------------------------------

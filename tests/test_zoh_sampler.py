@@ -62,6 +62,6 @@ def test_an_unknown_name_lists_the_built_ins_and_says_how_a_plugin_is_named():
         make_sampler("no_such_sampler", 40, SIGMA, LOW, HIGH, num_knots=4)
     message = str(err.value)
     assert message.startswith("unknown sampler 'no_such_sampler'; choose one of [")
-    # other tests of this session may have defined samplers of their own: the built-ins are there
+    # other tests in the same pytest process may have registered samplers of their own: the built-ins are there
     assert all(f"'{name}'" in message for name in ("bezier", "cubic", "linear", "normal", "zoh"))
     assert message.endswith("or name a plug-in by its class path (their_pkg.module.StepSampler)")

@@ -15,9 +15,10 @@ from __future__ import annotations
 from typing import Literal, Sequence
 
 import mujoco
-import numpy as np
 
-from mppi_torch.robots.parts import add_foot, add_hinge, add_link_geom, set_inertial
+from mppi_torch.robots.parts import (
+    add_floating_trunk, add_foot, add_hinge, add_link_geom, angle_unit_scale, set_inertial,
+)
 from mppi_torch.robots.physics import (
     FOOT_SUFFIX,
     TRUNK,
@@ -159,27 +160,16 @@ def add_go1(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     Raises:
         ValueError: ``spec`` already has a body "trunk".
     """
-    if spec.body(TRUNK) is not None:
-        raise ValueError(f"spec already contains a body named {TRUNK!r}; build_go1 adds one robot per spec")
-    # MjSpec defaults to MJCF's angle="degree"; joint ranges are compiled in that
-    # unit while keyframes and ctrlrange are always radians.
-    angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
-    trunk = spec.worldbody.add_body(name=TRUNK, pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
-    trunk.add_freejoint(name="root")
-    set_inertial(
-        trunk,
-        _TRUNK_MASS,
-        (0.0223, 0.002, -0.0005),
-        (0.0716565, 0.0630105, 0.0168101),
-        quat=(-0.00342088, 0.705204, 0.000106698, 0.708996),
-    )
+    trunk = add_floating_trunk(spec, TRUNK, TRUNK_HEIGHT_HOME, _TRUNK_MASS, (0.0223, 0.002, -0.0005),
+                               (0.0716565, 0.0630105, 0.0168101), (-0.00342088, 0.705204, 0.000106698, 0.708996),
+                               robot="add_go1")
     add_link_geom(trunk, **_LINK, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.125, 0.04, 0.057])
     add_link_geom(
         trunk, **_LINK, name="head_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.005, 0.06, 0.05], pos=[0.25, 0.0, 0.0],
     )
     trunk.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.0, 0.0])
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
-        _add_leg(trunk, leg, hip_pos, angle_scale)
+        _add_leg(trunk, leg, hip_pos, angle_unit_scale(spec))
     _add_actuators(spec)
     add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
     add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)

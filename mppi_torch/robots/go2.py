@@ -18,9 +18,10 @@ from __future__ import annotations
 from typing import Sequence
 
 import mujoco
-import numpy as np
 
-from mppi_torch.robots.parts import add_foot, add_hinge, add_link_geom, set_inertial
+from mppi_torch.robots.parts import (
+    add_floating_trunk, add_foot, add_hinge, add_link_geom, angle_unit_scale, set_inertial,
+)
 from mppi_torch.robots.physics import FOOT_SUFFIX, TRUNK, add_keyframe, set_position_servo
 
 LEG_NAMES: tuple[str, ...] = ("FR", "FL", "RR", "RL")
@@ -128,13 +129,9 @@ def add_go2(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     Raises:
         ValueError: ``spec`` already has a body "trunk".
     """
-    if spec.body(TRUNK) is not None:
-        raise ValueError(f"spec already contains a body named {TRUNK!r}; add_go2 adds one robot per spec")
-    angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
-    trunk = spec.worldbody.add_body(name=TRUNK, pos=[0.0, 0.0, TRUNK_HEIGHT_HOME])
-    trunk.add_freejoint(name="root")
-    set_inertial(trunk, _TRUNK_MASS, (0.021112, 0.0, -0.005366), (0.107027, 0.0980771, 0.0244531),
-                 quat=(-0.000543471, 0.713435, -0.00173769, 0.700719))
+    trunk = add_floating_trunk(spec, TRUNK, TRUNK_HEIGHT_HOME, _TRUNK_MASS, (0.021112, 0.0, -0.005366),
+                               (0.107027, 0.0980771, 0.0244531), (-0.000543471, 0.713435, -0.00173769, 0.700719),
+                               robot="add_go2")
     add_link_geom(trunk, **_LINK, name="trunk_collision", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1881, 0.04675, 0.057])
     add_link_geom(trunk, **_LINK, name="head_collision", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.05, 0.0, 0.0],
                   pos=[0.285, 0.0, 0.01])
@@ -142,7 +139,7 @@ def add_go2(spec: mujoco.MjSpec) -> mujoco.MjSpec:
                   pos=[0.293, 0.0, -0.06])
     trunk.add_site(name="imu", pos=[-0.02557, 0.0, 0.04232], size=[0.005, 0.005, 0.005])
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
-        _add_leg(trunk, leg, hip_pos, angle_scale)
+        _add_leg(trunk, leg, hip_pos, angle_unit_scale(spec))
     _add_actuators(spec)
     add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
     add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)

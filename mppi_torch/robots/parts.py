@@ -1,10 +1,34 @@
-"""Building blocks of a robot model in ``mujoco.MjSpec``: inertials, hinge joints, link and foot geoms."""
+"""Building blocks of a robot model in ``mujoco.MjSpec``: a floating trunk, inertials, hinge joints,
+link and foot geoms."""
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import mujoco
+
+
+def angle_unit_scale(spec: mujoco.MjSpec) -> float:
+    """The factor from radians to ``spec``'s compiler angle unit. MjSpec defaults to MJCF's
+    angle="degree": joint ranges compile in that unit, while keyframes and ctrlrange are always radians."""
+    return 180.0 / math.pi if spec.compiler.degree else 1.0
+
+
+def add_floating_trunk(spec: mujoco.MjSpec, name: str, height: float, mass: float, com: Sequence[float],
+                       diaginertia: Sequence[float], quat: Sequence[float], robot: str) -> mujoco.MjsBody:
+    """The robot's root: body ``name`` at ``height`` (m) on a free joint "root", with its inertial
+    (see :func:`set_inertial`).
+
+    Raises:
+        ValueError: ``spec`` already has a body ``name`` (one ``robot`` per spec).
+    """
+    if spec.body(name) is not None:
+        raise ValueError(f"spec already contains a body named {name!r}; {robot} adds one robot per spec")
+    trunk = spec.worldbody.add_body(name=name, pos=[0.0, 0.0, height])
+    trunk.add_freejoint(name="root")
+    set_inertial(trunk, mass, com, diaginertia, quat=quat)
+    return trunk
 
 
 def set_inertial(
