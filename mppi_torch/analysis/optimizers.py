@@ -115,7 +115,8 @@ def format_best_pairs(best: "pd.DataFrame") -> str:
     """The answer, a line per task: the best pair with its interval, and whether it beats MPPI + k4."""
     lines = []
     for r in best.itertuples():
-        head = (f"- **{r.task}**: best pair {r.label}, {r.successes}/{r.n} = {r.success_pct:.0f}% "
+        pair = r.label if " / " in r.label else f"MPPI / {r.label}"
+        head = (f"- **{r.task}**: best pair {pair}, {r.successes}/{r.n} = {r.success_pct:.0f}% "
                 f"[{r.success_ci_low:.0f}, {r.success_ci_high:.0f}], {r.steps_capped_mean:.0f} steps (capped mean)")
         if math.isnan(r.reference_n):
             lines.append(head + f"; no MPPI + {REFERENCE_SAMPLER} cell to hold it against")

@@ -321,3 +321,54 @@ def optimizer_ranking_plot(table: "pd.DataFrame", out_dir: str | os.PathLike, *,
     """Per task, every sampler's success under every optimizer (`analysis.optimizers.compare_optimizers`'s
     table): whether the samplers keep their order from one update rule to the next."""
     return _per_task(_draw_optimizer_ranking, "optimizers", table, out_dir, task, formats)
+
+
+def _draw_realtime(rows: "pd.DataFrame", task: str, colours: dict[str, Any]) -> "Figure":
+    """Success (Wilson CI) against N, one panel per method and one line per machine, each point
+    marked with its latency in control steps."""
+    from matplotlib import colormaps
+
+    methods = ordered(rows["method"], METHOD_ORDER)
+    machines = sorted(set(rows["machine"]))
+    cmap = colormaps["tab10"]
+    ncols = min(2, len(methods))
+    nrows = math.ceil(len(methods) / ncols)
+    fig, ax = _new_figure(5.0 * ncols + 1.4, 3.0 * nrows + 0.6)
+    fig.delaxes(ax)
+    axes = fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False).ravel()
+    for ax in axes[len(methods):]:
+        ax.set_visible(False)
+    for ax, method in zip(axes, methods):
+        for i, machine in enumerate(machines):
+            cells = rows[(rows["method"] == method) & (rows["machine"] == machine)].sort_values("N")
+            if cells.empty:
+                continue
+            mean = cells["success_pct"].to_numpy(dtype=float)
+            err = _ci_err(mean, cells["success_ci_low"].to_numpy(dtype=float), cells["success_ci_high"].to_numpy(dtype=float))
+            # machines a little apart in x, so their intervals do not hide one another
+            x = cells["N"].to_numpy(dtype=float) * 2.0 ** (0.08 * (i - (len(machines) - 1) / 2))
+            ax.errorbar(x, mean, yerr=err, fmt="o-", ms=4, capsize=2, color=cmap(i % 10), label=machine)
+            for xi, yi, steps in zip(x, mean, cells["latency_steps"]):
+                ax.annotate(f"L{steps:g}", (xi, yi), textcoords="offset points", xytext=(4, 3 + 7 * i), fontsize=6,
+                            color=cmap(i % 10))
+        ax.set_xscale("log", base=2)
+        ax.set_ylim(-5.0, 110.0)
+        ax.set_title(shown_method(method), fontsize=8)
+    for ax in axes[:len(methods)]:
+        ax.set_xlabel("samples N")
+        ax.set_ylabel("Success rate (%)")
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=cmap(i % 10), marker="o", ms=4, label=machine) for i, machine in enumerate(machines)]
+    axes[ncols - 1].legend(handles=handles, title="latency of", fontsize=7, title_fontsize=7, loc="upper left",
+                           bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(f"{task}: success against N once the loop pays for planning (95% Wilson CI; L: latency in steps)",
+                 fontsize=9)
+    return fig
+
+
+def realtime_plot(table: "pd.DataFrame", out_dir: str | os.PathLike, *, task: str | None = None,
+                  formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Per task, each method's success against N under each machine's latency
+    (`analysis.realtime.compare_realtime`'s table)."""
+    return _per_task(_draw_realtime, "realtime", table, out_dir, task, formats)

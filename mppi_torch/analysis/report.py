@@ -98,6 +98,10 @@ def write_report(
         paths.update(_write_planners(df, summary, out, timing=timing))
     if "optimizer" in df.columns and df["optimizer"].nunique() > 1:  # update rules compared
         paths.update(_write_optimizers(df, summary, out))
+    from .realtime import latency_charged
+
+    if not latency_charged(df).empty:  # closed loops that paid for planning time
+        paths.update(_write_realtime(df, out))
     paths.update(_write_axes(df, out, n_boot=n_boot, seed=seed, timing=timing))
     if pooled:
         paths.update(_write_pooled(pooled, out))
@@ -150,6 +154,28 @@ def _write_planners(df, summary, out: Path, *, timing=None) -> dict[str, Path | 
         "planners": write_text(out / "planners.md", head + "\n\n".join(sections) + "\n"),
         "planners_csv": write_csv(table, out / "planners.csv"),
         "pareto": pareto_plot(pareto_summary(summary, table) if times else summary, out, x_label=label),
+    }
+
+
+def _write_realtime(df, out: Path) -> dict[str, Path | list[Path]]:
+    """realtime.md / realtime.csv (every method x machine x N cell, each machine's best N and the
+    machines against one another) and a success-against-N figure per task."""
+    from ..io import write_text
+    from .plots import realtime_plot
+    from .realtime import best_cells, compare_realtime, format_best_cells, format_realtime_table
+    from .tables import TASK_ORDER, ordered
+
+    table = compare_realtime(df)
+    sections = [f"## {task}\n\n{format_realtime_table(table, task)}" for task in ordered(table["task"], TASK_ORDER)]
+    head = ("# The closed loop pays for planning time\n\nmachine: whose latency the loop paid (its bench, or a fixed "
+            "number of control steps); latency: control steps from a plan's start to its landing; p: two-sided Fisher "
+            "exact test against the same method's best N on that machine (best: most successes, then fewest steps "
+            "with failures at the cap).\n\n## Each machine's best N\n\np: against the best machine's best cell.\n\n"
+            f"{format_best_cells(best_cells(table))}\n\n")
+    return {
+        "realtime": write_text(out / "realtime.md", head + "\n\n".join(sections) + "\n"),
+        "realtime_csv": write_csv(table, out / "realtime.csv"),
+        "realtime_figure": realtime_plot(table, out),
     }
 
 
