@@ -667,9 +667,16 @@ def _check_realtime(cfg: Any) -> None:
     _check(r.plan_from == "start" or m.nominal_mode == "trajectory",
            f"realtime.plan_from=predicted keeps the actions executed meanwhile, which needs mppi.nominal_mode='trajectory' "
            f"(got {m.nominal_mode!r}); or realtime.plan_from=start")
+    _check(not cfg.batch_optimizers, "realtime.latency={} charges one latency per job; batch_optimizers "
+                                     "would share it across update rules of different cost: run each optimizer "
+                                     "as its own job".format(r.latency))
     if r.latency == "bench":
+        from .optimizers import build_optimizer
+
         try:
-            resolve_latency(r, cfg.backend.name, cfg.task.name, cfg.planner_preset, m.num_samples, cfg.task.control_period)
+            rounds = build_optimizer(cfg.optimizer, m).iterations(first=False)
+            resolve_latency(r, cfg.backend.name, cfg.task.name, cfg.planner_preset, m.num_samples, cfg.task.control_period,
+                            rounds)
         except (OSError, ValueError) as err:
             raise ConfigError(f"realtime.bench: {err}") from None
 

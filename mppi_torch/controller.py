@@ -214,6 +214,10 @@ class SamplingController:
         proposal, valid = self.optimizer.update(self.nominal, batch.knots if knots else batch.controls, batch, costs, active)
         keep = ~valid if active is None else (~valid | ~active)
         updated = torch.where(keep[:, None, None], self.nominal, proposal)
+        if not knots and self.sent_steps:
+            # the actions already sent stay as sent, bit for bit, whatever the update's rounding (a
+            # plain mean of equal values, CEM's refit, need not return them exactly)
+            updated[:, :self.sent_steps] = self.nominal[:, :self.sent_steps]
         self.nominal = updated if knots else self.sampler.clip(updated)
 
     def advance(self) -> torch.Tensor:

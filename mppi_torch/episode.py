@@ -378,9 +378,11 @@ def _episode_results(cfg: RunConfig, episodes: Sequence[EpisodeSpec], loop: _Loo
 
 
 def run_latency(cfg: RunConfig) -> Latency:
-    """The closed loop's latency model for a run (its backend, task, planner preset, N, control period)."""
+    """The closed loop's latency model for a run (its backend, task, planner preset, N, control period,
+    and its optimizer's rounds per control step after the first)."""
+    rounds = build_optimizer(cfg.optimizer, cfg.mppi).iterations(first=False)
     return resolve_latency(cfg.realtime, cfg.backend.name, cfg.task.name, cfg.planner_preset, cfg.mppi.num_samples,
-                           cfg.task.control_period)
+                           cfg.task.control_period, rounds)
 
 
 def _realtime_loop(cfg: RunConfig, groups: list[_ControllerGroup], planner: _Planner) -> RealtimeLoop | None:

@@ -101,9 +101,13 @@ class Latency:
         return self.model == "off"
 
 
-def resolve_latency(settings, backend: str, task: str, planner: str, num_samples: int, control_period: float) -> Latency:
+def resolve_latency(settings, backend: str, task: str, planner: str, num_samples: int, control_period: float,
+                    rounds: int = 1) -> Latency:
     """The `Latency` of a run's ``realtime`` settings (RealtimeSettings) for its backend, task name,
-    planner preset, N and control period (s). ValueError for a bench without the point."""
+    planner preset, N and control period (s). ValueError for a bench without the point.
+
+    rounds: sequential sample-and-update rounds per control step (DIAL's iterations): the bench times
+    one round of N rollouts, so a plan of r rounds of N / r costs r times the bench's N / r point."""
     model = settings.latency
     if model == "off":
         return Latency("off", 0, 0.0, "none")
@@ -111,7 +115,7 @@ def resolve_latency(settings, backend: str, task: str, planner: str, num_samples
         return Latency("fixed", int(settings.steps), 1e3 * control_period * int(settings.steps), f"{int(settings.steps)} steps")
     if model == "measured":
         return Latency("measured", None, 0.0, "measured")
-    ms = bench_latency_ms(settings.bench, settings.bench_backend or backend, task, planner, num_samples)
+    ms = rounds * bench_latency_ms(settings.bench, settings.bench_backend or backend, task, planner, num_samples // rounds)
     return Latency("bench", latency_steps(ms, control_period), ms, settings.machine or bench_source(settings.bench))
 
 

@@ -179,7 +179,9 @@ def result_row(cfg: "RunConfig", sampler: "SamplerConfig", seed: int, batch_size
 
         latency = run_latency(cfg)
     if not latency.off:  # a latency-charged closed loop: whose latency (its steps vary with N: a column)
-        method = with_qualifiers(method, [qualifier("realtime", latency.source)])
+        # planning from the start state is another planner than the default, which pins the actions executed meanwhile
+        pinned = [] if cfg.realtime.plan_from == "predicted" else [qualifier("plan_from", cfg.realtime.plan_from)]
+        method = with_qualifiers(method, [qualifier("realtime", latency.source)] + pinned)
     if cfg.robot.name != DEFAULT_ROBOT:  # so is another robot: its episodes never pool with the Go1's
         method = with_qualifiers(method, [qualifier("robot", cfg.robot.name)])
     return {

@@ -147,7 +147,7 @@ def test_dial_weights_are_a_softmax_of_costs_over_their_spread():
 
 
 def test_adaptive_covariance_is_cma_rank_mu_and_learns_which_knot_directions_pay():
-    ctrl = _controller("adaptive_cov", N=30, learning_rate=0.3, prior_weight=0.0)
+    ctrl = _controller("adaptive_cov", N=30, learning_rate=0.3, prior_weight=0.05)
     ctrl.reset(torch.zeros(12, dtype=torch.float64), batch_size=1)
     opt: AdaptiveCovariance = ctrl.optimizer
     batch = ctrl.sample(torch.Generator().manual_seed(0))
@@ -160,7 +160,8 @@ def test_adaptive_covariance_is_cma_rank_mu_and_learns_which_knot_directions_pay
     y = batch.noise[0, best] / SIGMA  # (mu, K, m)
     for joint in (0, 7):
         direct = (w[:, None, None] * y[:, :, joint, None] * y[:, None, :, joint]).sum(dim=0)
-        torch.testing.assert_close(opt.cov[0, joint], 0.7 * old[0, joint] + 0.3 * direct)
+        # the prior is the initial covariance, the sampler's own: here the old one
+        torch.testing.assert_close(opt.cov[0, joint], 0.65 * old[0, joint] + 0.3 * direct + 0.05 * old[0, joint])
     # a cost on one knot combination (knots 1 and 2 of every joint moving apart) shrinks its variance
     ctrl = _controller("adaptive_cov", N=30)
     ctrl.reset(torch.zeros(12, dtype=torch.float64), batch_size=1)
@@ -212,6 +213,25 @@ def test_optimizer_settings_that_do_not_fit_are_one_line_config_errors():
         compose_config(["optimizer._target_=their_pkg.Missing"])
     with pytest.raises(ConfigError, match=r"covariance='diag'; valid: \['per_joint', 'full'\]"):
         compose_config(["optimizer=adaptive_cov", "optimizer.params.covariance=diag"])
+    with pytest.raises(ConfigError, match=r"prior_weight=0.0 must be in \(0, 1\)"):
+        compose_config(["optimizer=adaptive_cov", "optimizer.params.prior_weight=0.0"])
+
+
+@pytest.mark.parametrize("name", BUILT_IN)
+def test_the_actions_already_sent_stay_exactly_as_sent(name):
+    """Every sample keeps the sent steps, so every update must too: CEM's plain mean of equal float
+    values need not return them bit for bit, and the shell restores them."""
+    ctrl = _controller(name, N=30)
+    ctrl.reset(torch.linspace(-0.3, 0.3, 12, dtype=torch.float64) / 7, batch_size=2)
+    ctrl.sent_steps = 3
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(3):
+        sent = ctrl.nominal[:, :3].clone()
+        for iteration in range(ctrl.iterations):
+            batch = ctrl.sample(gen, iteration=iteration)
+            ctrl.refine(batch, _tracking_cost(batch.controls))
+        assert torch.equal(ctrl.nominal[:, :3], sent)
+        ctrl.advance_plan(1)
 
 
 def test_rows_and_labels_name_the_optimizer_and_mppi_rows_keep_the_papers_label():

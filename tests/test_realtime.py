@@ -84,6 +84,9 @@ def test_a_fixed_latency_plans_every_l_steps_and_repeats_exactly(tmp_path):
     row = result_row(cfg, cfg.sampler, 0, 1, latency=first.latency)
     assert (row["method"], row["realtime"], row["latency_steps"], row["latency_source"]) == (
         "CubicSpline-k4 (realtime=4 steps)", "fixed", 4, "4 steps")
+    # planning from the start state is another planner: its episodes never pool with the pinned ones
+    assert result_row(start, start.sampler, 0, 1, latency=naive.latency)["method"] == (
+        "CubicSpline-k4 (realtime=4 steps, plan_from=start)")
 
 
 def test_a_bench_latency_is_the_runs_task_planner_and_n_on_the_benchs_machine(tmp_path):
@@ -100,6 +103,21 @@ def test_a_bench_latency_is_the_runs_task_planner_and_n_on_the_benchs_machine(tm
     assert row["method"] == "CubicSpline-k4 (realtime=h100)" and row["latency_ms"] == pytest.approx(expected)
     unnamed = compose_config(FAST + ["realtime.latency=bench", f"realtime.bench={path}", "realtime.bench_backend=warp"])
     assert result_row(unnamed, unnamed.sampler, 0, 1)["latency_source"] == "NVIDIA H100 80GB HBM3"
+
+
+def test_a_bench_latency_charges_each_sequential_round(tmp_path):
+    """DIAL plans 2 rounds of N / 2 a control step: twice the bench's N / 2 point, not its N point."""
+    from mppi_torch.episode import run_latency
+
+    points = [{"backend": "cpu", "task": "walk_straight", "planner": "task", "variant": "default", "N": n, "iteration_ms": ms}
+              for n, ms in ((8, 14.0), (16, 18.0))]
+    path = _bench(tmp_path, points, cpu="a test CPU")
+    bench = ["realtime.latency=bench", f"realtime.bench={path}", "mppi.num_samples=16"]
+    assert run_latency(compose_config(bench)).ms == pytest.approx(18.0)
+    dial = run_latency(compose_config(bench + ["optimizer=dial"]))
+    assert dial.ms == pytest.approx(2 * 14.0) and dial.steps == 3
+    with pytest.raises(ConfigError, match=r"batch_optimizers would share it"):
+        compose_config(bench + ["+batch_optimizers=[{_target_:mppi_torch.optimizers.CEM}]"])
 
 
 def test_a_measured_latency_comes_from_each_plans_wall_time():

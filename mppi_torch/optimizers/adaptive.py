@@ -58,8 +58,10 @@ class AdaptiveCovariance(Optimizer):
             raise ValueError(f"covariance={covariance!r}; valid: {list(COVARIANCES)}")
         if learning_rate is not None and not 0 < learning_rate <= 1:
             raise ValueError(f"learning_rate={learning_rate} must be in (0, 1] (or null: CMA-ES's default)")
-        if not 0 <= prior_weight < 1:
-            raise ValueError(f"prior_weight={prior_weight} must be in [0, 1)")
+        # > 0: a knot or joint that gets no noise (a zero sigma, the held first knot of a window
+        # sampler) would otherwise lose its variance geometrically until the Cholesky factor fails
+        if not 0 < prior_weight < 1:
+            raise ValueError(f"prior_weight={prior_weight} must be in (0, 1)")
         if learning_rate is not None and learning_rate + prior_weight > 1:
             raise ValueError(f"learning_rate={learning_rate} + prior_weight={prior_weight} must be <= 1 (the old "
                              "covariance's weight is 1 minus both)")

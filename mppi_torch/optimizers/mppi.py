@@ -37,7 +37,7 @@ def mppi_weights(costs: torch.Tensor, temperature: float, weighting: str = "soft
     any_finite = finite.any(dim=-1, keepdim=True)
     inf = torch.tensor(float("inf"), dtype=costs.dtype, device=costs.device)
     masked = torch.where(finite, costs, inf)
-    best = torch.where(finite, costs, inf).amin(dim=-1, keepdim=True)
+    best = masked.amin(dim=-1, keepdim=True)
     best = torch.where(any_finite, best, torch.zeros_like(best))
     shifted = masked - best
     if weighting == "minmax":
