@@ -1,0 +1,8 @@
+- task=stairs
+- optimizer=mppi
+- method=cubic_k4
+- seed=9
+- experiment=optimizers
+- backend.nthread=1
+- progress=False
+- save_trace=False
