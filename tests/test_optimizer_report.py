@@ -8,7 +8,7 @@ import sys
 import pandas as pd
 import pytest
 
-from mppi_torch.analysis.optimizers import best_pairs, compare_optimizers, sampler_of, sampler_ranks
+from mppi_torch.analysis.optimizers import best_pairs, compare_optimizers, format_best_pairs, sampler_of, sampler_ranks
 from mppi_torch.analysis.report import write_report
 from mppi_torch.analysis.tables import load_runs, summarize
 
@@ -57,6 +57,13 @@ def test_ranks_and_the_best_pair_follow_success_then_steps():
     (best,) = best_pairs(table).to_dict("records")
     assert best["label"] == "CEM / Normal" and best["reference_successes"] == 8
     assert not best["beats_reference"]  # 10/10 against 8/10 is no significant difference (p = 0.47)
+    assert best["verdict"] == "not_better" and "not better than MPPI + CubicSpline-k4 (8/10, 900 steps" in (
+        format_best_pairs(best_pairs(table)))
+    reference_first = table.assign(successes=[10, 0, 10, 10], success_pct=[100.0, 0.0, 100.0, 100.0],
+                                   steps_capped_mean=[600.0, 4000.0, 700.0, 650.0])
+    assert best_pairs(reference_first).iloc[0]["verdict"] == "reference"
+    faster = reference_first.assign(steps_capped_mean=[700.0, 4000.0, 600.0, 650.0])
+    assert best_pairs(faster).iloc[0]["verdict"] == "fewer_steps" and not best_pairs(faster).iloc[0]["beats_reference"]
     assert sampler_of("CEM / CubicSpline-k4 (planner=impratio10)") == "CubicSpline-k4 (planner=impratio10)"
 
 

@@ -71,8 +71,10 @@ def sampler_ranks(table: "pd.DataFrame") -> "pd.Series":
 def best_pairs(table: "pd.DataFrame") -> "pd.DataFrame":
     """Per task the best sampler x optimizer pair (most successes, then fewest capped steps) and how it
     stands against MPPI + CubicSpline-k4: columns task, label, successes, n, success_pct, CI,
-    steps_capped_mean, reference_successes, reference_n, p_vs_reference and ``beats_reference``
-    (Fisher p < 0.05 with more successes, or equal successes in fewer steps to goal)."""
+    steps_capped_mean, reference_successes, reference_n, reference_steps_capped_mean, p_vs_reference,
+    ``beats_reference`` (more successes at Fisher p < 0.05: the only win this table tests) and
+    ``verdict``: ``reference`` (the best pair is MPPI + CubicSpline-k4), ``beats``, ``fewer_steps`` (the
+    same success rate in fewer capped steps, a difference no test here backs) or ``not_better``."""
     import pandas as pd
 
     rows = []
@@ -83,15 +85,23 @@ def best_pairs(table: "pd.DataFrame") -> "pd.DataFrame":
         row = {"task": task, "label": best["label"], "successes": int(best["successes"]), "n": int(best["n"]),
                "success_pct": best["success_pct"], "success_ci_low": best["success_ci_low"],
                "success_ci_high": best["success_ci_high"], "steps_capped_mean": best["steps_capped_mean"],
-               "reference_successes": math.nan, "reference_n": math.nan, "p_vs_reference": math.nan,
-               "beats_reference": False}
+               "reference_successes": math.nan, "reference_n": math.nan, "reference_steps_capped_mean": math.nan,
+               "p_vs_reference": math.nan, "beats_reference": False, "verdict": "no_reference"}
         if not ref.empty:
             r = ref.iloc[0]
             p = fisher_exact_p(row["successes"], row["n"], int(r["successes"]), int(r["n"]))
-            more = row["success_pct"] > r["success_pct"]
-            faster = row["success_pct"] == r["success_pct"] and row["steps_capped_mean"] < r["steps_capped_mean"]
-            row.update(reference_successes=int(r["successes"]), reference_n=int(r["n"]), p_vs_reference=p,
-                       beats_reference=bool((more and p < 0.05) or faster))
+            beats = bool(row["success_pct"] > r["success_pct"] and p < 0.05)
+            if best.name == r.name:
+                verdict = "reference"
+            elif beats:
+                verdict = "beats"
+            elif row["success_pct"] == r["success_pct"] and row["steps_capped_mean"] < r["steps_capped_mean"]:
+                verdict = "fewer_steps"
+            else:
+                verdict = "not_better"
+            row.update(reference_successes=int(r["successes"]), reference_n=int(r["n"]),
+                       reference_steps_capped_mean=float(r["steps_capped_mean"]), p_vs_reference=p,
+                       beats_reference=beats, verdict=verdict)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -118,10 +128,13 @@ def format_best_pairs(best: "pd.DataFrame") -> str:
         pair = r.label if " / " in r.label else f"MPPI / {r.label}"
         head = (f"- **{r.task}**: best pair {pair}, {r.successes}/{r.n} = {r.success_pct:.0f}% "
                 f"[{r.success_ci_low:.0f}, {r.success_ci_high:.0f}], {r.steps_capped_mean:.0f} steps (capped mean)")
-        if math.isnan(r.reference_n):
-            lines.append(head + f"; no MPPI + {REFERENCE_SAMPLER} cell to hold it against")
-            continue
-        verdict = "beats" if r.beats_reference else "does not beat"
-        lines.append(head + f"; {verdict} MPPI + {REFERENCE_SAMPLER} ({r.reference_successes}/{r.reference_n}, "
-                            f"Fisher p = {format_p(r.p_vs_reference)})")
+        reference = f"MPPI + {REFERENCE_SAMPLER}"
+        against = (f"{r.reference_successes}/{r.reference_n}, {r.reference_steps_capped_mean:.0f} steps, "
+                   f"Fisher p = {format_p(r.p_vs_reference)}")
+        tail = {"no_reference": f"; no {reference} cell to hold it against",
+                "reference": f": {reference} itself",
+                "beats": f"; beats {reference} ({against})",
+                "fewer_steps": f"; the success rate of {reference} in fewer steps ({against}; the steps untested)",
+                "not_better": f"; not better than {reference} ({against})"}[r.verdict]
+        lines.append(head + tail)
     return "\n".join(lines)
