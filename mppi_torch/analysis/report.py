@@ -133,7 +133,6 @@ def _write_planners(df, summary, out: Path, *, timing=None) -> dict[str, Path | 
     with a bench timing of the presets at the sweep's backend and N, both use its clean times."""
     from ..io import write_text
     from .planners import compare_planners, format_planner_table, pareto_summary, planner_timing
-    from .tables import TASK_ORDER, ordered
 
     backends, sizes = sorted(set(df["backend"].dropna())), sorted(set(df["N"].dropna().astype(int)))
     times, source = None, "the episodes' own mean (on the machines and under the load they ran with)"
@@ -144,17 +143,24 @@ def _write_planners(df, summary, out: Path, *, timing=None) -> dict[str, Path | 
         except ValueError:  # a bench of other backends or sizes (for the N figure): the episodes' times
             pass
     table = compare_planners(df, summary, times)
-    sections = [f"## {task}\n\n{format_planner_table(table, task)}" for task in ordered(table["task"], TASK_ORDER)]
     cited = f"{source}, `{Path(timing).name}`" if times else source
     head = ("# Planning models against the faithful planner\n\np: two-sided Fisher exact test of a preset's "
             "successes against the same method's with `planner=task`; steps: mean ± std over successes; "
             f"ms per iteration: {cited}.\n\n")
     label = f"Time per MPPI iteration (ms), {source}" if times else None
     return {
-        "planners": write_text(out / "planners.md", head + "\n\n".join(sections) + "\n"),
+        "planners": write_text(out / "planners.md", _per_task_markdown(head, table, format_planner_table)),
         "planners_csv": write_csv(table, out / "planners.csv"),
         "pareto": pareto_plot(pareto_summary(summary, table) if times else summary, out, x_label=label),
     }
+
+
+def _per_task_markdown(head: str, table, format_table) -> str:
+    """``head``, then a "## <task>" section holding ``format_table(table, task)`` per task (paper order)."""
+    from .tables import TASK_ORDER, ordered
+
+    return head + "\n\n".join(f"## {task}\n\n{format_table(table, task)}"
+                               for task in ordered(table["task"], TASK_ORDER)) + "\n"
 
 
 def _write_realtime(df, out: Path) -> dict[str, Path | list[Path]]:
@@ -163,17 +169,15 @@ def _write_realtime(df, out: Path) -> dict[str, Path | list[Path]]:
     from ..io import write_text
     from .plots import realtime_plot
     from .realtime import best_cells, compare_realtime, format_best_cells, format_realtime_table
-    from .tables import TASK_ORDER, ordered
 
     table = compare_realtime(df)
-    sections = [f"## {task}\n\n{format_realtime_table(table, task)}" for task in ordered(table["task"], TASK_ORDER)]
     head = ("# The closed loop pays for planning time\n\nmachine: whose latency the loop paid (its bench, or a fixed "
             "number of control steps); latency: control steps from a plan's start to its landing; p: two-sided Fisher "
             "exact test against the same method's best N on that machine (best: most successes, then fewest steps "
             "with failures at the cap).\n\n## Each machine's best N\n\np: against the best machine's best cell.\n\n"
             f"{format_best_cells(best_cells(table))}\n\n")
     return {
-        "realtime": write_text(out / "realtime.md", head + "\n\n".join(sections) + "\n"),
+        "realtime": write_text(out / "realtime.md", _per_task_markdown(head, table, format_realtime_table)),
         "realtime_csv": write_csv(table, out / "realtime.csv"),
         "realtime_figure": realtime_plot(table, out),
     }
@@ -185,18 +189,16 @@ def _write_optimizers(df, summary, out: Path) -> dict[str, Path | list[Path]]:
     from ..io import write_text
     from .optimizers import best_pairs, compare_optimizers, format_best_pairs, format_optimizer_table
     from .plots import optimizer_ranking_plot
-    from .tables import TASK_ORDER, ordered
 
     table = compare_optimizers(df, summary)
     best = best_pairs(table)
-    sections = [f"## {task}\n\n{format_optimizer_table(table, task)}" for task in ordered(table["task"], TASK_ORDER)]
     head = ("# Optimizers against MPPI with the same sampler\n\np: two-sided Fisher exact test of a cell's "
             "successes against the same sampler's under `optimizer=mppi`; rank: the sampler's place among the "
             "samplers under that optimizer (success, then steps to goal with failures at the cap); steps: mean ± std "
             "over successes; ms per iteration: the episodes' own mean (their machines and load).\n\n"
             f"## Best pair per task\n\n{format_best_pairs(best)}\n\n")
     return {
-        "optimizers": write_text(out / "optimizers.md", head + "\n\n".join(sections) + "\n"),
+        "optimizers": write_text(out / "optimizers.md", _per_task_markdown(head, table, format_optimizer_table)),
         "optimizers_csv": write_csv(table, out / "optimizers.csv"),
         "best_pairs_csv": write_csv(best, out / "best_pairs.csv"),
         "optimizer_ranking": optimizer_ranking_plot(table, out),
@@ -208,13 +210,12 @@ def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[s
     from ..io import write_text
     from .axes import (LABELLED_AXES, axis_plot, format_axis_table, format_smoothness_table, load_bench_timing, real_time_budget_ms,
                        smoothness_plot, smoothness_summary, summarize_axis, swept_axes)
-    from .tables import TASK_ORDER, ordered
 
     paths: dict[str, Path | list[Path]] = {}
     smooth = smoothness_summary(df, n_boot=n_boot, seed=seed)
     if len(smooth.columns) > 3:
-        text = "\n\n".join(f"## {task}\n\n{format_smoothness_table(smooth, task)}" for task in ordered(smooth["task"], TASK_ORDER))
-        paths["smoothness_table"] = write_text(out / "smoothness.md", "# Control smoothness (mean [95% bootstrap CI])\n\n" + text + "\n")
+        paths["smoothness_table"] = write_text(out / "smoothness.md", _per_task_markdown(
+            "# Control smoothness (mean [95% bootstrap CI])\n\n", smooth, format_smoothness_table))
         paths["smoothness"] = smoothness_plot(smooth, out)
     axes = swept_axes(df)
     unlabelled = [a for a in axes if a not in LABELLED_AXES]
@@ -226,9 +227,9 @@ def _write_axes(df, out: Path, *, n_boot: int, seed: int, timing=None) -> dict[s
         others = [a for a in unlabelled if a != axis]
         note = f"Each cell pools the episodes at every value of {', '.join(others)}, also swept here.\n\n" if others else ""
         summary = summarize_axis(df, axis, n_boot=n_boot, seed=seed)
-        text = "\n\n".join(f"## {task}\n\n{format_axis_table(summary, axis, task)}" for task in ordered(summary["task"], TASK_ORDER))
         paths[f"{axis}_summary"] = write_csv(summary, out / f"summary_{axis}.csv")
-        paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", f"# Against {axis}\n\n" + note + text + "\n")
+        paths[f"{axis}_table"] = write_text(out / f"tables_{axis}.md", _per_task_markdown(
+            f"# Against {axis}\n\n" + note, summary, lambda table, task: format_axis_table(table, axis, task)))
         bench = load_bench_timing(timing) if (timing is not None and axis == "N") else None
         paths[axis] = axis_plot(summary, axis, out, timing=bench, budget_ms=real_time_budget_ms(df))
     return paths

@@ -23,8 +23,8 @@ from mppi_torch.robots.physics import (
     FOOT_SUFFIX,
     TRUNK,
     add_keyframe,
+    add_leg_servos,
     finish_scene,
-    set_position_servo,
     validate_options,
 )
 
@@ -144,15 +144,6 @@ def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_sc
              margin=0.001, site_size=(0.005, 0.0, 0.0))
 
 
-def _add_actuators(spec: mujoco.MjSpec) -> None:
-    """Position servos as ``general`` actuators: force = kp*ctrl - kp*q - kv*qdot."""
-    for leg in LEG_NAMES:
-        for kind in _JOINT_KINDS:
-            limit = _FORCE_LIMITS[kind]
-            set_position_servo(spec.add_actuator(name=f"{leg}_{kind}"), f"{leg}_{kind}_joint", SERVO_KP, SERVO_KV,
-                               _JOINT_RANGES[kind], (-limit, limit))
-
-
 def add_go1(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     """Add the Go1's bodies, joints, servos (gains SERVO_KP, SERVO_KV) and keyframes "home" and
     "sit" to ``spec``, no scene options (:func:`mppi_torch.robots.physics.finish_scene` sets them).
@@ -170,7 +161,9 @@ def add_go1(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     trunk.add_site(name="imu", pos=[0.0, 0.0, 0.0], size=[0.01, 0.0, 0.0])
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
         _add_leg(trunk, leg, hip_pos, angle_unit_scale(spec))
-    _add_actuators(spec)
+    # Position servos as ``general`` actuators: force = kp*ctrl - kp*q - kv*qdot.
+    add_leg_servos(spec, LEG_NAMES, _JOINT_KINDS, lambda leg, kind: _JOINT_RANGES[kind], _FORCE_LIMITS,
+                   SERVO_KP, SERVO_KV)
     add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
     add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)
     return spec

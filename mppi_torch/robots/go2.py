@@ -22,7 +22,7 @@ import mujoco
 from mppi_torch.robots.parts import (
     add_floating_trunk, add_foot, add_hinge, add_link_geom, angle_unit_scale, set_inertial,
 )
-from mppi_torch.robots.physics import FOOT_SUFFIX, TRUNK, add_keyframe, set_position_servo
+from mppi_torch.robots.physics import FOOT_SUFFIX, TRUNK, add_keyframe, add_leg_servos
 
 LEG_NAMES: tuple[str, ...] = ("FR", "FL", "RR", "RL")
 _JOINT_KINDS: tuple[str, ...] = ("hip", "thigh", "calf")
@@ -84,6 +84,11 @@ def _thigh_range(leg: str) -> tuple[float, float]:
     return _FRONT_THIGH_RANGE if leg[0] == "F" else _REAR_THIGH_RANGE
 
 
+def _joint_range(leg: str, kind: str) -> tuple[float, float]:
+    """A joint's range (rad): the thigh's differs between front and rear legs."""
+    return {"hip": _HIP_RANGE, "thigh": _thigh_range(leg), "calf": _CALF_RANGE}[kind]
+
+
 def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_scale: float) -> None:
     """Hip -> thigh -> calf (+ foot) of one leg under ``trunk``."""
     side = 1.0 if leg[1] == "L" else -1.0
@@ -112,16 +117,6 @@ def _add_leg(trunk: mujoco.MjsBody, leg: str, hip_pos: Sequence[float], angle_sc
              site_size=(0.005, 0.005, 0.005))
 
 
-def _add_actuators(spec: mujoco.MjSpec) -> None:
-    """Position servos, one per joint, the joint's range as the target's and the motor's torque limit."""
-    for leg in LEG_NAMES:
-        ranges = {"hip": _HIP_RANGE, "thigh": _thigh_range(leg), "calf": _CALF_RANGE}
-        for kind in _JOINT_KINDS:
-            limit = _FORCE_LIMITS[kind]
-            set_position_servo(spec.add_actuator(name=f"{leg}_{kind}"), f"{leg}_{kind}_joint", SERVO_KP, SERVO_KV,
-                               ranges[kind], (-limit, limit))
-
-
 def add_go2(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     """Add the Go2's bodies, joints, servos (gains SERVO_KP, SERVO_KV) and keyframes "home" and
     "sit" to ``spec``, no scene options (:func:`mppi_torch.robots.physics.finish_scene` sets them).
@@ -140,7 +135,7 @@ def add_go2(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     trunk.add_site(name="imu", pos=[-0.02557, 0.0, 0.04232], size=[0.005, 0.005, 0.005])
     for leg, hip_pos in zip(LEG_NAMES, HIP_OFFSETS):
         _add_leg(trunk, leg, hip_pos, angle_unit_scale(spec))
-    _add_actuators(spec)
+    add_leg_servos(spec, LEG_NAMES, _JOINT_KINDS, _joint_range, _FORCE_LIMITS, SERVO_KP, SERVO_KV)
     add_keyframe(spec, "home", _HOME_Z, _HOME_LEG)
     add_keyframe(spec, "sit", _SIT_Z, _SIT_LEG)
     return spec

@@ -20,7 +20,7 @@ Visual geoms (``contype = conaffinity = 0``) are left as they are.
 
 from __future__ import annotations
 
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Mapping, Sequence
 
 import mujoco
 import numpy as np
@@ -131,6 +131,19 @@ def set_position_servo(actuator: mujoco.MjsActuator, joint: str, kp: float, kv: 
     actuator.ctrlrange = list(ctrlrange)
     actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
     actuator.forcerange = list(forcerange)
+
+
+def add_leg_servos(spec: mujoco.MjSpec, legs: Sequence[str], joint_kinds: Sequence[str],
+                   joint_range: Callable[[str, str], Sequence[float]], force_limits: Mapping[str, float],
+                   kp: float, kv: float) -> None:
+    """One position servo per leg joint (:func:`set_position_servo`), leg-major: actuator
+    "<leg>_<kind>" on joint "<leg>_<kind>_joint", its target limited to ``joint_range(leg, kind)`` (rad)
+    and its force to +-``force_limits[kind]`` (N m)."""
+    for leg in legs:
+        for kind in joint_kinds:
+            limit = force_limits[kind]
+            set_position_servo(spec.add_actuator(name=f"{leg}_{kind}"), f"{leg}_{kind}_joint", kp, kv,
+                               joint_range(leg, kind), (-limit, limit))
 
 
 def set_servo_gains(spec: mujoco.MjSpec, kp: float, kv: float) -> None:
