@@ -1,0 +1,10 @@
+- task=stairs
+- latency=cpu16
+- mppi.num_samples=30
+- method=cubic_k4
+- seed=2
+- experiment=realtime
+- backend.nthread=1
+- progress=False
+- save_trace=False
+- planner=impratio10
