@@ -317,7 +317,6 @@ def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: in
     end the episodes that succeeded, fell or diverged."""
     plant, tracker, trace, active = loop.plant, loop.tracker, loop.trace, loop.active
     qpos, qvel = plant.state()
-    refs = tracker.references(qpos.cpu().numpy(), horizon, planner.stride)
     active_t = torch.from_numpy(active).to(planner.like["device"])
 
     def timed(plan: Callable[[], torch.Tensor]) -> tuple[torch.Tensor, float]:
@@ -327,12 +326,19 @@ def _control_step(loop: _LoopState, planner: _Planner, step: int, first_step: in
         sync()
         return out, (time.perf_counter() - start) * 1e3
 
+    def references() -> dict[str, np.ndarray]:
+        # outside the timed plan; under a latency only at the steps a plan starts
+        return tracker.references(qpos.cpu().numpy(), horizon, planner.stride)
+
     if loop.realtime is None:
+        refs = references()
         action, elapsed_ms = timed(lambda: planner.plan(qpos, qvel, refs, active_t))
     else:
-        action, elapsed_ms = loop.realtime.action(
-            step, lambda sent: timed(lambda: planner.plan_trajectory(qpos, qvel, refs, active_t, sent)), planner.advance,
-            warmup=step == first_step)
+        def plan_started_now(sent: int) -> tuple[torch.Tensor, float]:
+            refs = references()
+            return timed(lambda: planner.plan_trajectory(qpos, qvel, refs, active_t, sent))
+
+        action, elapsed_ms = loop.realtime.action(step, plan_started_now, planner.advance, warmup=step == first_step)
     tracker.advance_phase(active)
     plant.step(action, active_t)
 
