@@ -1,0 +1,8 @@
+- task=big_box
+- optimizer=dial
+- method=cubic_k4
+- seed=2
+- experiment=optimizers
+- backend.nthread=1
+- progress=False
+- save_trace=False

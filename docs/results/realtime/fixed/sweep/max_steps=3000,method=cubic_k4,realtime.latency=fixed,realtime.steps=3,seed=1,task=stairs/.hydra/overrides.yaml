@@ -1,0 +1,10 @@
+- task=stairs
+- method=cubic_k4
+- seed=1
+- realtime.latency=fixed
+- realtime.steps=3
+- max_steps=3000
+- sweep_name=realtime_fixed
+- backend.nthread=1
+- progress=False
+- save_trace=False
