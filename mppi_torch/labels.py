@@ -60,6 +60,11 @@ def method_name(label: str) -> str:
     return _parts(label)[0]
 
 
+def qualifiers_of(label: str) -> list[str]:
+    """The qualifiers of ``label``: ``"Normal (matched, noise_correlation=13)"`` -> ``["matched", "noise_correlation=13"]``."""
+    return _parts(label)[1]
+
+
 def without_qualifier(label: str, key: str) -> str:
     """``label`` without its ``key=...`` qualifier; the variant in brackets stays.
 

@@ -75,3 +75,19 @@ def test_a_sweep_without_optimizers_has_no_optimizer_table(tmp_path):
     assert set(df["optimizer"]) == {"mppi"}  # rows from before the column ran MPPI
     with pytest.raises(ValueError, match="no 'optimizer' column"):
         compare_optimizers(df.drop(columns=["optimizer"]), summarize(df, n_boot=20))
+
+
+def test_an_optimizers_own_setting_is_compared_with_mppi_on_the_bare_sampler(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    committed = Path(__file__).resolve().parent.parent / "docs" / "results" / "optimizers" / "cpu" / "sweep"
+    for run in ("method=cubic_k4,optimizer=mppi,seed=0,task=walk_straight",
+                "method=cubic_k4,optimizer.params.std_floor=1.0,optimizer=cem,seed=0,task=walk_straight"):
+        shutil.copytree(committed / run, tmp_path / run)
+    df = load_runs(tmp_path)
+    assert sorted(df["method"]) == ["CEM / CubicSpline-k4 (std_floor=1)", "CubicSpline-k4"]
+    table = compare_optimizers(df, summarize(df, n_boot=20))
+    assert table[["method", "optimizer"]].values.tolist() == [["CubicSpline-k4", "mppi"],
+                                                              ["CubicSpline-k4", "cem (std_floor=1)"]]
+    assert table["p_vs_mppi"].iloc[1] == 1.0  # 1/1 against 1/1: held against MPPI, not left without a baseline

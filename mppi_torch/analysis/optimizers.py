@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from ..labels import qualifiers_of, without_qualifier
 from .compare import cells_against_baseline, fisher_exact_p, format_p
 from .tables import TASK_ORDER, ordered
 
@@ -47,12 +48,46 @@ def compare_optimizers(df: "pd.DataFrame", summary: "pd.DataFrame") -> "pd.DataF
 
     if "optimizer" not in df.columns:
         raise ValueError("the results have no 'optimizer' column: they compare no optimizers")
-    rows = cells_against_baseline(df, summary, "optimizer", BASELINE, sampler_of)
+    keys = _optimizer_param_names(set(df["optimizer"]))
+    # an optimizer's own settings (CEM's std_floor=1) belong to the optimizer: its cell sits beside
+    # MPPI with the bare sampler, as "cem (std_floor=1)"
+    settings = [optimizer + "".join(f" ({q})" for q in _qualifiers_among(label, keys))
+                for optimizer, label in zip(df["optimizer"], df["method"])]
+    rows = cells_against_baseline(df.assign(optimizer=settings), summary, "optimizer", BASELINE,
+                                  lambda label: _without_qualifiers(sampler_of(label), keys))
     for row in rows:
         row["p_vs_mppi"] = row.pop("p_vs_baseline")
     table = pd.DataFrame(rows, columns=[c for c in OPTIMIZER_COLUMNS if c != "rank"])
     table["rank"] = sampler_ranks(table)
     return table[list(OPTIMIZER_COLUMNS)]
+
+
+def _optimizer_param_names(names: set[str]) -> set[str]:
+    """The constructor parameters of the optimizers with these config names (a plug-in optimizer not
+    registered in this process adds none)."""
+    import inspect
+
+    from ..optimizers import optimizer_class
+
+    keys: set[str] = set()
+    for name in names:
+        try:
+            keys |= set(inspect.signature(optimizer_class(name)).parameters)
+        except ValueError:
+            continue
+    return keys
+
+
+def _qualifiers_among(label: str, keys: set[str]) -> list[str]:
+    """The qualifiers of ``label`` that set one of ``keys`` ('std_floor=1'), in label order."""
+    return [q for q in qualifiers_of(label) if q.split("=", 1)[0] in keys]
+
+
+def _without_qualifiers(label: str, keys: set[str]) -> str:
+    """``label`` without its qualifiers that set one of ``keys``."""
+    for q in _qualifiers_among(label, keys):
+        label = without_qualifier(label, q.split("=", 1)[0])
+    return label
 
 
 def sampler_ranks(table: "pd.DataFrame") -> "pd.Series":
