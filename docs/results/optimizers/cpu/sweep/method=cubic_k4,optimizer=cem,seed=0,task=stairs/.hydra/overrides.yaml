@@ -1,0 +1,8 @@
+- task=stairs
+- optimizer=cem
+- method=cubic_k4
+- seed=0
+- experiment=optimizers
+- backend.nthread=1
+- progress=False
+- save_trace=False

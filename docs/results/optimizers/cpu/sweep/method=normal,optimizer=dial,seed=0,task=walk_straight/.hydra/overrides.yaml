@@ -1,0 +1,8 @@
+- task=walk_straight
+- optimizer=dial
+- method=normal
+- seed=0
+- experiment=optimizers
+- backend.nthread=1
+- progress=False
+- save_trace=False
