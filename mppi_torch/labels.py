@@ -99,15 +99,24 @@ def optimizer_label(optimizer) -> str:
     return optimizer_class(optimizer._target_).label_for(**dict(optimizer.params or {}))
 
 
+def optimizer_parameters(target: str) -> dict[str, object]:
+    """The constructor parameters of the optimizer class ``target`` names (a ``_target_`` or a config
+    name) and their defaults (``inspect.Parameter.empty`` where it has none): the settings a label
+    may qualify. ValueError for a class that is not known."""
+    import inspect
+
+    from .optimizers import optimizer_class
+
+    return {name: p.default for name, p in inspect.signature(optimizer_class(target)).parameters.items()}
+
+
 def optimizer_qualifiers(optimizer) -> list[str]:
     """The qualifiers of an `OptimizerConfig`'s params that differ from its class's defaults
     (``std_floor=1``): two settings of one optimizer are two methods."""
     import inspect
 
-    from .optimizers import optimizer_class
-
-    defaults = {name: p.default for name, p in inspect.signature(optimizer_class(optimizer._target_)).parameters.items()
-                if p.default is not inspect.Parameter.empty}
+    defaults = {name: default for name, default in optimizer_parameters(optimizer._target_).items()
+                if default is not inspect.Parameter.empty}
     return [qualifier(k, v) for k, v in sorted((optimizer.params or {}).items()) if k not in defaults or defaults[k] != v]
 
 

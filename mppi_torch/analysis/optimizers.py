@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from ..labels import qualifiers_of, without_qualifier
+from ..labels import optimizer_parameters, qualifiers_of, without_qualifier
 from .compare import cells_against_baseline, fisher_exact_p, format_p
 from .tables import TASK_ORDER, ordered
 
@@ -65,14 +65,10 @@ def compare_optimizers(df: "pd.DataFrame", summary: "pd.DataFrame") -> "pd.DataF
 def _optimizer_param_names(names: set[str]) -> set[str]:
     """The constructor parameters of the optimizers with these config names (a plug-in optimizer not
     registered in this process adds none)."""
-    import inspect
-
-    from ..optimizers import optimizer_class
-
     keys: set[str] = set()
     for name in names:
         try:
-            keys |= set(inspect.signature(optimizer_class(name)).parameters)
+            keys |= set(optimizer_parameters(name))
         except ValueError:
             continue
     return keys
