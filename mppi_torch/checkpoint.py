@@ -27,7 +27,7 @@ from .config import BOOKKEEPING_KEYS
 from .io import atomic_write
 
 CHECKPOINT_NAME = "checkpoint.pt"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: the closed loop's slots (each its episode, start step and controller rows)
 
 
 def job_fingerprint(cfg: Any, episodes: Sequence[Any]) -> str:

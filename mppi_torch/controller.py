@@ -121,7 +121,9 @@ class SamplingController:
                     f"{window} steps from the last action sent on for {sampler.label}'s knots: {error}"
                 ) from None
         self.nominal: torch.Tensor | None = None  # (B, H, m) or (B, K, m)
-        self.steps_planned = 0  # control steps advanced since reset (an optimizer may plan its first longer)
+        # (B,) control steps each controller advanced since it was started (an optimizer may plan an
+        # episode's first step longer); per controller, since an episode pool starts them at different steps
+        self.steps_planned = torch.zeros(0, dtype=torch.long)
         # the nominal's first steps that are already sent and so kept in every sample: the assumed
         # delay, or (mppi_torch.realtime) the steps the plant executes while a plan is computed
         self.sent_steps = config.assumed_delay_steps
@@ -133,12 +135,43 @@ class SamplingController:
         trajectory = self.sampler.clip(trajectory)
         self.nominal = self.sampler.fit_knots(trajectory) if self.config.nominal_mode == "knots" else trajectory
         self.optimizer.reset(self.noise_sampler, batch_size, trajectory)
-        self.steps_planned = 0
+        self.steps_planned = torch.zeros(batch_size, dtype=torch.long)
+
+    @property
+    def batch_size(self) -> int:
+        """B, the controllers this shell holds (0 before `reset`)."""
+        return 0 if self.nominal is None else int(self.nominal.shape[0])
+
+    def row_iterations(self) -> list[int]:
+        """(B,) sample-and-refine rounds the coming control step takes for each controller."""
+        first, later = self.optimizer.iterations(first=True), self.optimizer.iterations(first=False)
+        return [first if planned == 0 else later for planned in self.steps_planned.tolist()]
 
     @property
     def iterations(self) -> int:
-        """Sample-and-refine rounds the coming control step takes."""
-        return self.optimizer.iterations(first=self.steps_planned == 0)
+        """Sample-and-refine rounds the coming control step takes (the most any controller needs)."""
+        return max(self.row_iterations(), default=self.optimizer.iterations(first=False))
+
+    def keep_and_start(self, keep: Sequence[int], started: int, initial: torch.Tensor) -> None:
+        """Keep the controllers at positions ``keep`` (in that order, state untouched) and append
+        ``started`` fresh ones started from ``initial`` ((m,) or (H, m)), as `reset` would start them:
+        B becomes len(keep) + started.
+
+        An episode pool calls this when episodes end and others take their slots. It goes through
+        `state_dict`, so it needs every optimizer state tensor to lead with B (the `Optimizer`
+        contract); a fresh controller's state is exactly what `reset` gives it.
+        """
+        keep = torch.as_tensor(list(keep), dtype=torch.long)
+        old = self.state_dict() if self.nominal is not None else None
+        fresh = None
+        if started:
+            self.reset(initial, started)
+            fresh = self.state_dict()
+        self.reset(initial, len(keep) + started)
+        parts = [p for p in ({k: v[keep] for k, v in old.items()} if old is not None and len(keep) else None, fresh)
+                 if p is not None]
+        if parts:
+            self.load_state_dict({k: torch.cat([p[k] for p in parts]) for k in parts[0]})
 
     @property
     def samples_per_iteration(self) -> int:
@@ -248,7 +281,7 @@ class SamplingController:
         """What the controller carries between control steps: the nominal (B, H, m) or (B, K, m), the
         steps planned, and the optimizer's state (under ``optimizer.<name>``)."""
         self._require_reset()
-        state = {"nominal": self.nominal.detach().clone(), "steps_planned": torch.tensor(self.steps_planned)}
+        state = {"nominal": self.nominal.detach().clone(), "steps_planned": self.steps_planned.clone()}
         state.update({f"optimizer.{k}": v for k, v in self.optimizer.state_dict().items()})
         return state
 
@@ -258,7 +291,9 @@ class SamplingController:
         nominal = state["nominal"]
         require_shape("nominal", nominal.shape, self.nominal.shape)
         self.nominal = nominal.to(device=self.nominal.device, dtype=self.nominal.dtype)
-        self.steps_planned = int(state.get("steps_planned", 1))
+        planned = state.get("steps_planned", torch.tensor(1))
+        # a checkpoint written before the count was per controller holds one number for all
+        self.steps_planned = torch.as_tensor(planned, dtype=torch.long).expand(self.nominal.shape[0]).clone()
         self.optimizer.load_state_dict({k.partition(".")[2]: v for k, v in state.items() if k.startswith("optimizer.")})
 
     def _require_reset(self) -> None:

@@ -109,7 +109,7 @@ def resolve_latency(settings, backend: str, task: str, planner: str, num_samples
     rounds: sequential sample-and-update rounds per control step (DIAL's iterations): the bench times
     one round of N rollouts, so a plan of r rounds of N / r costs r times the bench's N / r point."""
     model = settings.latency
-    if model == "off":
+    if model == "off" or (model == "fixed" and int(settings.steps) == 0):  # 0 steps: the world waits, one loop
         return Latency("off", 0, 0.0, "none")
     if model == "fixed":
         return Latency("fixed", int(settings.steps), 1e3 * control_period * int(settings.steps), f"{int(settings.steps)} steps")
@@ -120,41 +120,71 @@ def resolve_latency(settings, backend: str, task: str, planner: str, num_samples
 
 
 class RealtimeLoop:
-    """The executed plan and the plan in flight of B lockstep episodes under a latency.
+    """The executed plan and the plan in flight of B episodes, under a latency (0: the world waits).
 
-    `action` is called once per control step: it installs a plan that lands now, starts the next
-    plan when one is due, and returns the (B, m) action the plant applies at this step.
+    Every closed loop runs through it: a latency of 0 control steps (``off``) installs each plan at
+    once and the plant applies its step ``sent_offset`` (the actions a delay-aware planner assumes
+    already sent, `mppi.assumed_delay_steps`), which is the world that waits for its planner.
+
+    Plans start at the same control steps for every row (one batched plan); each row keeps the step
+    its executed plan started at, so an episode pool can start a new episode in a row at any step a
+    plan starts (`plans_at`, `start_rows`) and the row then lives the steps it would live alone.
+    A control step is `begin` (install the plan that lands now), then `action`.
     """
 
-    def __init__(self, latency: Latency, plan_from: str, control_period: float, initial: torch.Tensor) -> None:
-        """initial: (B, H, m), what the plant executes until the first plan lands (the initial nominal)."""
-        if latency.off:
-            raise ValueError("a RealtimeLoop needs a latency model other than 'off'")
+    def __init__(self, latency: Latency, plan_from: str, control_period: float, initial: torch.Tensor,
+                 sent_offset: int = 0) -> None:
+        """initial: (B, H, m), what the plant executes until the first plan lands (the initial nominal).
+        sent_offset: the plan's first steps treated as sent before it starts (a latency of 0 only)."""
         if plan_from not in PLAN_FROM:
             raise ValueError(f"plan_from={plan_from!r}; valid: {list(PLAN_FROM)}")
+        if sent_offset and (latency.steps is None or latency.steps > 0):
+            raise ValueError(f"sent_offset={sent_offset} (an assumed delay) needs a latency of 0 steps, got {latency}")
         self.latency, self.predicted, self.control_period = latency, plan_from == "predicted", float(control_period)
-        self.executed, self.executed_start = initial.clone(), 0
+        self.sent_offset = int(sent_offset)
+        self.executed = initial.clone()
+        # (B,) the control step each row's executed plan started at
+        self.executed_start = torch.zeros(initial.shape[0], dtype=torch.long, device=initial.device)
         self.landing: tuple[int, int, torch.Tensor] | None = None  # (landing step, start step, trajectory)
         self.next_plan = 0
         self.estimate = latency.steps or 0  # the latency the next plan assumes (measured: the last one)
         self.latencies: list[int] = []  # each plan's, in control steps
+
+    def plans_at(self, step: int) -> bool:
+        """Whether a plan starts at control step ``step`` (after `begin`)."""
+        return step == self.next_plan
+
+    def begin(self, step: int) -> None:
+        """Install the plan that lands at control step ``step``, if one does."""
+        if self.landing is not None and self.landing[0] == step:
+            _, start, self.executed = self.landing
+            self.executed_start.fill_(start)
+            self.landing = None
+
+    def start_rows(self, rows: torch.Tensor, initial: torch.Tensor, step: int) -> None:
+        """New episodes in ``rows`` (R,) from control step ``step`` (one at which a plan starts):
+        they execute ``initial`` (R, H, m) until their first plan lands."""
+        if not self.plans_at(step):
+            raise ValueError(f"episodes start only at a step a plan starts (the next is {self.next_plan}), not {step}")
+        self.executed[rows] = initial.to(self.executed)
+        self.executed_start[rows] = step
 
     def action(self, step: int, plan: Callable[[int], tuple[torch.Tensor, float]], advance: Callable[[int], None],
                warmup: bool = False) -> tuple[torch.Tensor, float | None]:
         """The (B, m) action of control step ``step``, and the ms of a plan started at it (None if none).
 
         plan(sent_steps) computes a plan from the current state, the first sent_steps actions pinned
-        (the ones the plant executes while it is computed), and returns its (B, H, m) trajectory and
-        its ms; advance(steps) warm-starts the nominal by the steps until the next plan starts.
-        warmup: this step's plan loads kernels or captures graphs (a measured latency counts as 0).
+        (the ones the plant executes while it is computed, and an assumed delay's), and returns its
+        (B, H, m) trajectory and its ms; advance(steps) warm-starts the nominal by the steps until the
+        next plan starts. warmup: this step's plan loads kernels or captures graphs (a measured
+        latency counts as 0).
         """
-        if self.landing is not None and self.landing[0] == step:
-            _, self.executed_start, self.executed = self.landing
-            self.landing = None
+        self.begin(step)
         elapsed = None
+        horizon = self.executed.shape[1]
         if step == self.next_plan:
-            sent = min(self.estimate, self.executed.shape[1] - 1) if self.predicted else 0
-            trajectory, elapsed = plan(sent)
+            pinned = min(self.estimate, horizon - 1 - self.sent_offset) if self.predicted else 0
+            trajectory, elapsed = plan(self.sent_offset + pinned)
             if self.latency.steps is not None:
                 steps = self.latency.steps
             else:
@@ -162,24 +192,28 @@ class RealtimeLoop:
             advance(max(steps, 1))
             self.latencies.append(steps)
             if steps == 0:
-                self.executed, self.executed_start = trajectory, step
+                self.executed = trajectory
+                self.executed_start.fill_(step)
             else:
                 self.landing = (step + steps, step, trajectory)
             self.next_plan, self.estimate = step + max(steps, 1), steps
-        index = min(step - self.executed_start, self.executed.shape[1] - 1)
-        return self.executed[:, index], elapsed
+        index = torch.clamp(step - self.executed_start + self.sent_offset, max=horizon - 1)
+        return self.executed[torch.arange(len(index), device=index.device), index], elapsed
 
     def state_dict(self) -> dict:
         """The loop's state for a checkpoint (CPU tensors, numbers, lists)."""
         landing = None if self.landing is None else {
             "step": self.landing[0], "start": self.landing[1], "trajectory": self.landing[2].detach().cpu()}
-        return {"executed": self.executed.detach().cpu(), "executed_start": self.executed_start, "landing": landing,
+        return {"executed": self.executed.detach().cpu(), "executed_start": self.executed_start.cpu(), "landing": landing,
                 "next_plan": self.next_plan, "estimate": self.estimate, "latencies": list(self.latencies)}
 
     def load_state_dict(self, state: dict) -> None:
         """Continue from `state_dict()`'s output."""
         like = dict(device=self.executed.device, dtype=self.executed.dtype)
-        self.executed, self.executed_start = state["executed"].to(**like), int(state["executed_start"])
+        self.executed = state["executed"].to(**like)
+        # a checkpoint written before rows kept their own start holds one number for all
+        start = torch.as_tensor(state["executed_start"], dtype=torch.long)
+        self.executed_start = start.expand(self.executed.shape[0]).clone().to(self.executed.device)
         landing = state["landing"]
         self.landing = None if landing is None else (int(landing["step"]), int(landing["start"]),
                                                      landing["trajectory"].to(**like))

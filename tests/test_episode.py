@@ -89,11 +89,11 @@ def test_a_batch_of_different_samplers_equals_their_single_runs():
 
 def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
     from mppi_torch.labels import sampler_label
-    from mppi_torch.episode import EpisodeSpec, _controller_groups
+    from mppi_torch.episode import EpisodeSpec, controller_groups
     from mppi_torch.samplers import variance_matching_scale
 
     cfg = compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched"])
-    (group,) = _controller_groups(cfg, [EpisodeSpec(0)], dict(device="cpu", dtype=torch.float64))
+    (group,) = controller_groups(cfg, [EpisodeSpec(0)])
     assert group.noise_scale == pytest.approx(variance_matching_scale(group.controller.sampler.basis))
     assert group.noise_scale > 1.2  # a 4-point Bezier curve averages its noise away strongly
     assert sampler_label(cfg.sampler) == "Bezier-cp4 (matched)"
@@ -103,13 +103,13 @@ def test_matched_noise_mode_scales_the_knot_noise_and_labels_the_method():
 
 def test_sigma_scale_multiplies_the_knot_noise_of_every_gait_and_labels_the_method():
     from mppi_torch.labels import sampler_label
-    from mppi_torch.episode import EpisodeSpec, _controller_groups
+    from mppi_torch.episode import EpisodeSpec, controller_groups
 
     like = dict(device="cpu", dtype=torch.float64)
     cfg = compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched", "sampler.sigma_scale=2"])
-    (group,) = _controller_groups(cfg, [EpisodeSpec(0)], like)
-    (matched,) = _controller_groups(compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched"]),
-                                    [EpisodeSpec(0)], like)
+    (group,) = controller_groups(cfg, [EpisodeSpec(0)])
+    (matched,) = controller_groups(compose_config(SHORT + ["sampler=bezier", "sampler.num_knots=4", "sampler.noise_mode=matched"]),
+                                   [EpisodeSpec(0)])
     assert group.noise_scale == pytest.approx(2 * matched.noise_scale)  # on top of noise_mode's factor
     assert sampler_label(cfg.sampler) == "Bezier-cp4 (matched, sigma_scale=2)"
     # the same seed draws the same knot noise, twice as large
@@ -118,7 +118,7 @@ def test_sigma_scale_multiplies_the_knot_noise_of_every_gait_and_labels_the_meth
     torch.testing.assert_close(noise[0], 2 * noise[1])
     # a batch that mixes scales keeps them apart, one controller each
     plain = dataclasses.replace(cfg.sampler, sigma_scale=1.0)
-    groups = _controller_groups(cfg, [EpisodeSpec(0), EpisodeSpec(0, plain)], like)
+    groups = controller_groups(cfg, [EpisodeSpec(0), EpisodeSpec(0, plain)])
     assert sorted(g.noise_scale / matched.noise_scale for g in groups) == pytest.approx([1.0, 2.0])
 
 
@@ -133,14 +133,14 @@ def test_sigma_scale_2_runs_the_episode_of_each_gaits_sigma_doubled():
 
 def test_correlated_knot_noise_reaches_the_sampler_and_labels_the_method():
     from mppi_torch.labels import sampler_label
-    from mppi_torch.episode import EpisodeSpec, _controller_groups
+    from mppi_torch.episode import EpisodeSpec, controller_groups
 
     cfg = compose_config(SHORT + ["sampler=cubic", "sampler.num_knots=4", "sampler.noise_correlation=13"])
-    (group,) = _controller_groups(cfg, [EpisodeSpec(0)], dict(device="cpu", dtype=torch.float64))
+    (group,) = controller_groups(cfg, [EpisodeSpec(0)])
     sampler = group.controller.sampler
     assert sampler.noise_correlation == 13.0 and not torch.equal(sampler.noise_factor, torch.eye(4, dtype=torch.float64))
     assert sampler_label(cfg.sampler) == "CubicSpline-k4 (noise_correlation=13)"
     # a batch that mixes it with independent knots keeps them apart, one controller each
     plain = dataclasses.replace(cfg.sampler, noise_correlation=0.0)
-    groups = _controller_groups(cfg, [EpisodeSpec(0), EpisodeSpec(0, plain)], dict(device="cpu", dtype=torch.float64))
+    groups = controller_groups(cfg, [EpisodeSpec(0), EpisodeSpec(0, plain)])
     assert sorted(g.controller.sampler.noise_correlation for g in groups) == [0.0, 13.0]

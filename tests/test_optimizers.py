@@ -193,7 +193,7 @@ def test_optimizer_state_round_trips_through_the_controller_state(name):
     fresh = _controller(name)
     fresh.reset(torch.zeros(12, dtype=torch.float64), batch_size=2)
     fresh.load_state_dict(state)
-    assert fresh.iterations == ctrl.iterations and fresh.steps_planned == 2
+    assert fresh.iterations == ctrl.iterations and fresh.steps_planned.tolist() == [2, 2]
     for key, value in state.items():
         if key.startswith("optimizer."):
             torch.testing.assert_close(getattr(fresh.optimizer, key.partition(".")[2]), value, rtol=0, atol=0)
@@ -267,7 +267,7 @@ def test_a_killed_cem_and_dial_batch_resumes_bit_for_bit(tmp_path):
     episodes = [EpisodeSpec(0), EpisodeSpec(1, None, dial)]
     uninterrupted = run_episodes(cfg, episodes)
     resumed, saved = killed_then_resumed(cfg, episodes, 4, tmp_path / "checkpoint.pt")
-    assert saved["step"] == 4 and any(key.startswith("optimizer.") for key in saved["controllers"][0])
+    assert saved["step"] == 4 and any(key.startswith("optimizer.") for key in saved["groups"][0]["controller"])
     for r, u in zip(resumed, uninterrupted):
         np.testing.assert_array_equal(r.trace["qpos"], u.trace["qpos"])
 

@@ -123,7 +123,9 @@ class Optimizer(abc.ABC):
         """
 
     def state_dict(self) -> dict[str, torch.Tensor]:
-        """The state carried across control steps (for checkpoints); none by default."""
+        """The state carried across control steps (for checkpoints); none by default. Every tensor
+        leads with B, one entry per controller: an episode pool keeps some controllers' rows and
+        starts others fresh (`SamplingController.keep_and_start`) by slicing and joining them."""
         return {}
 
     def load_state_dict(self, state: Mapping[str, torch.Tensor]) -> None:

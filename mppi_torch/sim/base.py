@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Callable, Protocol
 
+import numpy as np
 import torch
 
 if TYPE_CHECKING:
@@ -39,7 +40,9 @@ class Plant(Protocol):
 
     model: "mujoco.MjModel"  # the plant's host model (what its traces are replayed on)
 
-    def reset(self) -> None: ...
+    def reset(self, rows: "np.ndarray | None" = None) -> None:
+        """Start the copies in ``rows`` (all: None) from the keyframe, as a fresh plant would."""
+        ...
 
     def step(self, ctrl: torch.Tensor, active: torch.Tensor) -> None:
         """Apply ctrl (B, m) for one control step to the active (B,) bool copies."""

@@ -60,7 +60,16 @@ class DisturbedPlant:
         self.dt = dt
         self.reset()
 
-    def reset(self) -> None:
+    def reset(self, rows=None) -> None:
+        """Start all copies afresh. Starting some of them (an episode pool's refill) is refused while
+        pushes or an action delay are on: their schedule and queue are one for the whole batch."""
+        if rows is not None:
+            if self.dist.push_impulse > 0 or self.dist.action_delay_steps > 0:
+                raise ValueError("an episode pool cannot start an episode beside others under pushes or an action "
+                                 "delay (disturbance.push_impulse, disturbance.action_delay_steps): their schedule is "
+                                 "the batch's; run such episodes in lockstep (pool.slots=0)")
+            self.plant.reset(rows)
+            return
         self.plant.reset()
         self.step_count = 0
         self.queue: deque[torch.Tensor] = deque()

@@ -102,8 +102,10 @@ class CpuPlant:
         self.datas = [mujoco.MjData(model) for _ in range(batch_size)]
         self.reset()
 
-    def reset(self) -> None:
-        for data in self.datas:
+    def reset(self, rows: np.ndarray | None = None) -> None:
+        """Start the copies in ``rows`` (all: None) from the keyframe, exactly as fresh MjData would."""
+        for b in range(len(self.datas)) if rows is None else rows:
+            data = self.datas[int(b)]
             mujoco.mj_resetDataKeyframe(self.model, data, self.keyframe_id)
             mujoco.mj_forward(self.model, data)
 

@@ -554,6 +554,8 @@ class WarpPlant:
         self._graph_stream = None
         self._launch_stream = None
         self.reset()
+        # one world's state right after the keyframe reset: what `reset(rows)` writes into those worlds
+        self._fresh = {name: view[0].clone() for name, view in self._views.items()}
 
     def _mjw_step(self) -> None:
         """One mjw.step on torch's current stream; on CUDA as a captured graph (no host syncs
@@ -585,11 +587,22 @@ class WarpPlant:
             return wp.ScopedStream(wp.stream_from_torch(torch.cuda.current_stream(self.device)))
         return wp.ScopedDevice(self.wp_device)
 
-    def reset(self) -> None:
-        with EAGER_LAUNCHES, self._stream_ctx():
-            mjw.reset_data_keyframe(self.m, self.d, self.keyframe_id)
-            mjw.forward(self.m, self.d)
-        self._diverged.zero_()
+    def reset(self, rows=None) -> None:
+        """Start the worlds in ``rows`` (all: None) from the keyframe. All worlds: MuJoCo Warp's own
+        reset and forward pass; some: the integration state (qpos, qvel, act, time, warm start) of
+        a freshly reset world copied into them on the device, which launches no kernel of the
+        engine and captures nothing, so the other worlds run on undisturbed."""
+        if rows is None:
+            with EAGER_LAUNCHES, self._stream_ctx():
+                mjw.reset_data_keyframe(self.m, self.d, self.keyframe_id)
+                mjw.forward(self.m, self.d)
+            self._diverged.zero_()
+            return
+        index = torch.as_tensor(rows, dtype=torch.long, device=self.device)
+        for name, view in self._views.items():
+            view[index] = self._fresh[name]
+        self._xfrc[index] = 0.0
+        self._diverged[index] = False
 
     def step(self, ctrl: torch.Tensor, active: torch.Tensor) -> None:
         active = active.to(self.device, torch.bool)

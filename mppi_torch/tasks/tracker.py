@@ -55,6 +55,14 @@ class WaypointTracker:
         self.cos_fall = math.cos(math.radians(task.fall_tilt_deg))
         self.reset()
 
+    def reset_rows(self, rows: np.ndarray) -> None:
+        """Start the episodes in ``rows`` afresh (the other rows keep their progress)."""
+        fresh = WaypointTracker.__new__(WaypointTracker)
+        fresh.batch_size, fresh.gait_names = len(rows), self.gait_names
+        fresh.reset()
+        for name in self._STATE:
+            getattr(self, name)[rows] = getattr(fresh, name)
+
     def reset(self) -> None:
         B = self.batch_size
         self.goal_index = np.zeros(B, dtype=np.int64)
@@ -115,8 +123,10 @@ class WaypointTracker:
         rows = np.nonzero(active)[0]
         self.phase[rows, self.current_gait[rows]] += 1
 
-    def after_step(self, qpos: np.ndarray, step: int, active: np.ndarray) -> None:
-        """Update progression, success and fall from the plant state after control step `step`."""
+    def after_step(self, qpos: np.ndarray, step: "int | np.ndarray", active: np.ndarray) -> None:
+        """Update progression, success and fall from the plant state after control step `step` (one
+        for all episodes, or (B,): each episode's own step count)."""
+        step = np.broadcast_to(np.asarray(step, dtype=np.int64), (self.batch_size,))
         finite = np.all(np.isfinite(qpos), axis=1)
         self.fallen |= active & (~finite | (tilt_cosine(np.nan_to_num(qpos[:, 3:7])) < self.cos_fall))
         last = len(self.positions) - 1
@@ -136,6 +146,6 @@ class WaypointTracker:
                 self.waiting[b] = False
             elif i == last and self.timer_done[b]:
                 self.success[b] = True
-                self.success_step[b] = step + 1
+                self.success_step[b] = step[b] + 1
             else:
                 self.waiting[b] = True
