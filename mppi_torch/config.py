@@ -18,6 +18,8 @@ from typing import Any, Dict, List, Optional, Sequence
 
 from omegaconf import MISSING
 
+from .pool_settings import PoolSettings
+
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"  # the config groups mppi-run composes
 
 CONES = ("pyramidal", "elliptic")
@@ -28,7 +30,7 @@ BACKENDS = ("cpu", "warp")
 # a job's checkpoint fingerprint and out of its run directory's name (mppi_torch.rows)
 BOOKKEEPING_KEYS: tuple[str, ...] = (
     "progress", "save_trace", "output_dir", "resume", "checkpoint_every_s", "sweep_name", "backend.nthread",
-    "backend.torch_threads",
+    "backend.torch_threads", "pool", "pool.slots", "pool.max_wall_s",
 )
 
 
@@ -425,6 +427,7 @@ class RunConfig:
     mppi: MPPISettings = field(default_factory=MPPISettings)
     disturbance: DisturbanceSettings = field(default_factory=DisturbanceSettings)
     realtime: RealtimeSettings = field(default_factory=RealtimeSettings)
+    pool: PoolSettings = field(default_factory=PoolSettings)  # the episode pool (mppi_torch.pool)
     # the planning-model preset (conf/planner/NAME.yaml) the run's planner_model comes from;
     # "task": the task's own, the reference's physics
     planner_preset: str = "task"
@@ -641,6 +644,10 @@ def validate_run_config(cfg: Any) -> None:
            f"mppi.assumed_delay_steps={m.assumed_delay_steps} needs the planner to step at the control period "
            f"(task.planner_model.timestep={t.planner_model.timestep}, task.control_period={t.control_period})")
     _check_realtime(cfg)
+    try:
+        cfg.pool.check()
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     _check(cfg.max_steps >= 1, f"max_steps={cfg.max_steps} must be >= 1")
     _check(cfg.num_episodes >= 1, f"num_episodes={cfg.num_episodes} must be >= 1")
 
@@ -653,7 +660,7 @@ def _check_realtime(cfg: Any) -> None:
     _check(r.latency in LATENCY_MODELS, f"realtime.latency={r.latency!r}; valid: {list(LATENCY_MODELS)}")
     _check(r.plan_from in PLAN_FROM, f"realtime.plan_from={r.plan_from!r}; valid: {list(PLAN_FROM)}")
     _check(r.steps >= 0, f"realtime.steps={r.steps} must be >= 0 (control steps a plan takes)")
-    if r.latency == "off":
+    if r.latency == "off" or (r.latency == "fixed" and r.steps == 0):  # 0 steps: the world waits
         return
     _check(r.latency != "bench" or r.bench is not None,
            "realtime.latency=bench needs realtime.bench=PATH, a bench/bench_backends.py JSON")

@@ -18,6 +18,7 @@ from omegaconf import OmegaConf
 from .config import RunConfig
 from .episode import EpisodeSpec
 from .interrupts import Interrupted, StopSignals
+from .pool import WallBudgetSpent
 from .labels import method_of
 from .rows import result_row
 
@@ -85,22 +86,45 @@ def run_job(cfg: RunConfig, output_dir: Path, variant: str = "", stop: StopSigna
                   f"{int(active.sum())} of {len(specs)} episodes running", file=sys.stderr, flush=True)
 
     checkpoint = output_dir / CHECKPOINT_NAME
-    try:
-        results = run_episodes(cfg, specs, progress=progress, checkpoint=checkpoint, checkpoint_every_s=cfg.checkpoint_every_s,
-                               stop=stop)
-    finally:
-        bar.close()
-    rows = []
-    for result in results:
-        rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant, result.optimizer, result.latency),
-                     **result.metrics.as_dict()})
+
+    def row_of(result) -> dict:
+        return {**result_row(cfg, result.sampler, result.seed, len(specs), variant, result.optimizer, result.latency),
+                **result.metrics.as_dict()}
+
+    def write_trace(result) -> None:
         if cfg.save_trace:
             method = method_of(result.sampler, result.optimizer).replace(" / ", "_")
             name = f"trace_{method}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
             write_npz(output_dir / name, result.trace)
+
+    try:
+        if cfg.pool.slots > 0:
+            from .pool import EpisodeRows, run_pool
+
+            sink = EpisodeRows(output_dir)
+
+            def on_episode(index: int, result) -> None:
+                sink.write(index, row_of(result))  # the row first: a trace that cannot be written loses no episode
+                write_trace(result)
+
+            finished = run_pool(cfg, specs, output_dir, on_episode, checkpoint=checkpoint,
+                                checkpoint_every_s=cfg.checkpoint_every_s, stop=stop, progress=progress)
+            rows = [finished[i] for i in range(len(specs))]
+        else:
+            results = run_episodes(cfg, specs, progress=progress, checkpoint=checkpoint,
+                                   checkpoint_every_s=cfg.checkpoint_every_s, stop=stop)
+            rows = [row_of(result) for result in results]
+            for result in results:
+                write_trace(result)
+    finally:
+        bar.close()
     write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False))
     write_json(output_dir / "results.json", rows)
     checkpoint.unlink(missing_ok=True)  # only now: the results are safe
+    if cfg.pool.slots > 0:
+        import shutil
+
+        shutil.rmtree(output_dir / "episodes", ignore_errors=True)  # results.json holds them all now
     return rows
 
 
@@ -167,6 +191,10 @@ def execute(run: RunConfig, output_dir: Path, multirun: bool, variant: str = "",
         print(f"mppi-run: {output_dir} crashed last time ({error}); running it again")
     try:
         rows = run_job(run, output_dir, variant, stop)
+    except WallBudgetSpent as spent:
+        print(f"mppi-run: {output_dir}: {spent}; the episodes in flight are saved in {spent.checkpoint}; "
+              f"{_continue_hint(output_dir, multirun)}", file=sys.stderr, flush=True)
+        return None
     except Interrupted as stopped:
         kept = (f"the episodes in flight are saved in {stopped.checkpoint} (before control step {stopped.step})"
                 if stopped.checkpoint is not None else

@@ -129,6 +129,7 @@ class ClosedLoop:
         self.ended = np.zeros(self.S, dtype=bool)  # ended, not yet finished
         self.step_index = 0  # the next control step (the loop's clock; each slot counts its own from its start)
         self.first_step = 0  # the first step of this process: it captures graphs and loads kernels
+        self.last_plan_s = 0.0  # the timed planning iteration of the last step (0 where none started)
         initial = self.controllers_initial().expand(self.S, H, m)
         self.realtime = RealtimeLoop(run.latency, cfg.realtime.plan_from, cfg.task.control_period, initial,
                                      sent_offset=cfg.mppi.assumed_delay_steps)
@@ -148,6 +149,8 @@ class ClosedLoop:
     def can_start(self) -> bool:
         """Whether episodes may start at the coming control step: only where a plan starts, so that
         every slot plans at the same steps (at every step when the world waits)."""
+        # the plan landing now is installed first, so that it cannot overwrite a new episode's row
+        self.realtime.begin(self.step_index)
         return self.realtime.plans_at(self.step_index)
 
     def free_slots(self) -> list[int]:
@@ -266,6 +269,7 @@ class ClosedLoop:
             return trajectory, (time.perf_counter() - start) * 1e3
 
         action, elapsed_ms = self.realtime.action(step, plan_started_now, self._advance, warmup=step == self.first_step)
+        self.last_plan_s = 0.0 if elapsed_ms is None else elapsed_ms / 1e3
         tracker.advance_phase(active)
         plant.step(action, active_t)
 

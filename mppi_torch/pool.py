@@ -1,0 +1,197 @@
+"""The episode pool: a queue of episodes through S slots of the one closed loop.
+
+A job's episodes (methods x optimizers x seeds, on one scene) wait in a queue; `pool.slots` S of
+them run at once in `mppi_torch.loop.ClosedLoop`. When an episode ends (goal, fall, divergence or
+timeout) its row goes to disk at once and its slot takes the next queued episode at the next
+step a plan starts (every step unless the loop pays for planning time): its plant copy, tracker,
+trace, generator, controller rows and executed plan start afresh, and no graph is recaptured.
+This is how vectorised RL environments auto-reset, and it keeps the worlds busy where a lockstep
+batch waits for its longest episode.
+
+Robust to being cut into pieces: each finished episode is a file of its own (`EpisodeRows`), the
+pool checkpoints every slot and the queue's position, and a wall-time budget (`pool.max_wall_s`)
+stops it cleanly after a save, so a job killed or stopped resumes, in a new process or on another
+machine from the copied folder, losing at most the control steps since its last save and never a
+finished episode. On the CPU backend every pooled row equals the same episode run alone, bit for
+bit, whatever S and the queue order.
+
+Shapes: S slots, N samples, H horizon, m action dimensions.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .assembly import EpisodeSpec, resolve
+from .checkpoint import job_fingerprint, load_checkpoint, save_checkpoint
+from .config import RunConfig, check_device_present
+from .interrupts import Interrupted, StopSignals
+from .io import write_json
+from .loop import ClosedLoop, EpisodeResult
+from .sim.cuda_sections import CUDA_SECTIONS
+from .sim.threads import set_torch_threads, torch_threads_for
+
+ROWS_DIR = "episodes"  # a pool job's finished episodes, one row file each, until results.json holds them all
+
+
+class WallBudgetSpent(Exception):
+    """The pool's wall-time budget ran out; its episodes in flight are in the checkpoint."""
+
+    def __init__(self, budget_s: float, step: int, checkpoint: Path | None, finished: int, total: int) -> None:
+        super().__init__(f"pool.max_wall_s={budget_s:g} s spent at control step {step}: {finished} of {total} "
+                         f"episodes finished")
+        self.budget_s, self.step, self.checkpoint, self.finished, self.total = budget_s, step, checkpoint, finished, total
+
+
+class EpisodeRows:
+    """The rows of a pool job's finished episodes on disk: ``<folder>/episodes/<index>.json``, each
+    written atomically the control step its episode ends."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder) / ROWS_DIR
+
+    def path(self, index: int) -> Path:
+        return self.folder / f"{index:06d}.json"
+
+    def finished(self) -> dict[int, dict]:
+        """{episode index: row} of every readable row file (a torn one is left to be run again)."""
+        rows = {}
+        for path in sorted(self.folder.glob("*.json")) if self.folder.exists() else []:
+            try:
+                rows[int(path.stem)] = json.loads(path.read_text())
+            except (OSError, ValueError):
+                continue
+        return rows
+
+    def write(self, index: int, row: dict) -> None:
+        write_json(self.path(index), row)
+
+
+@dataclass
+class PoolStats:
+    """What the pool did: control steps, slot-steps that ran an episode, wall time, and the time
+    spent in the planning iteration (the rest is the plant step, bookkeeping and host transfers)."""
+
+    steps: int = 0
+    slot_steps: int = 0
+    busy_slot_steps: int = 0
+    wall_s: float = 0.0
+    plan_s: float = 0.0
+    episodes: int = 0
+
+    @property
+    def occupancy(self) -> float:
+        return self.busy_slot_steps / self.slot_steps if self.slot_steps else 0.0
+
+    def as_dict(self) -> dict:
+        return {"steps": self.steps, "slot_steps": self.slot_steps, "busy_slot_steps": self.busy_slot_steps,
+                "occupancy": self.occupancy, "wall_s": self.wall_s, "plan_s": self.plan_s,
+                "outside_iteration_fraction": 1.0 - self.plan_s / self.wall_s if self.wall_s else 0.0,
+                "episodes": self.episodes}
+
+
+def pool_fingerprint(cfg: RunConfig, specs: Sequence[EpisodeSpec], slots: int) -> str:
+    """The job's fingerprint with its slot count: a checkpoint's layout is the slots'."""
+    return job_fingerprint(cfg, list(specs) + [("pool.slots", int(slots))])
+
+
+def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
+             on_episode: Callable[[int, EpisodeResult], None], *, slots: int | None = None,
+             checkpoint: Path | None = None, checkpoint_every_s: float = 0.0, stop: StopSignals | None = None,
+             max_wall_s: float | None = None, progress: Callable[[int, np.ndarray], None] | None = None,
+             stats: PoolStats | None = None) -> dict[int, dict]:
+    """Run the queue ``specs`` through ``slots`` slots (default cfg.pool.slots); returns {index: row}
+    of every episode once all are finished.
+
+    on_episode(index, result) turns an ended episode into its row and writes it (its trace too),
+    the control step it ends; the rows found in ``folder`` (`EpisodeRows`) are not run again.
+    checkpoint / checkpoint_every_s / stop: as `mppi_torch.episode.run_episodes`. max_wall_s
+    (default cfg.pool.max_wall_s; 0: none): the budget after which the pool saves its checkpoint
+    and raises `WallBudgetSpent`. stats: filled in with what the pool did.
+    """
+    check_device_present(cfg.backend.device)
+    started_at = time.monotonic()
+    specs = [s if isinstance(s, EpisodeSpec) else EpisodeSpec(int(s)) for s in specs]
+    slots = int(cfg.pool.slots if slots is None else slots) or len(specs)
+    budget = float(cfg.pool.max_wall_s if max_wall_s is None else max_wall_s)
+    stats = stats if stats is not None else PoolStats()
+    rows_on_disk = EpisodeRows(folder)
+    done = rows_on_disk.finished()
+    queue = [i for i in range(len(specs)) if i not in done]
+    if not queue:
+        return done
+    run = resolve(cfg)
+    slots = min(slots, len(queue))
+    with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
+        loop = ClosedLoop(run, slots, specs, plant_seeds=[specs[i].seed for i in queue[:slots]])
+    fingerprint = pool_fingerprint(cfg, specs, slots)
+    saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
+    position = 0
+    if saved is not None:
+        with CUDA_SECTIONS.exclusive():
+            loop.restore(saved, lambda i: specs[i])
+        queue, position = [int(i) for i in saved["queue"]], int(saved["queue_position"])
+
+    def save() -> None:
+        save_checkpoint(checkpoint, fingerprint, {**loop.capture(), "queue": queue, "queue_position": position})
+
+    eager_warp = cfg.backend.name == "warp" and not loop.backend.use_graph
+    previous_threads = set_torch_threads(torch_threads_for(cfg.backend.name, cfg.backend.torch_threads))
+    last_save = time.monotonic()
+    try:
+        while True:
+            if loop.can_start():
+                free = loop.free_slots()
+                take_slots, take = [], []
+                while free and position < len(queue):
+                    index = queue[position]
+                    position += 1
+                    if index in done:  # finished after the checkpoint this run resumed from
+                        continue
+                    take_slots.append(free.pop(0))
+                    take.append(index)
+                if take:
+                    with CUDA_SECTIONS.exclusive():
+                        loop.start(take_slots, [specs[i] for i in take], take)
+            if not loop.active.any():
+                break
+            step = loop.step_index
+            tick = time.perf_counter()
+            with CUDA_SECTIONS.exclusive() if step == loop.first_step or eager_warp else CUDA_SECTIONS.shared():
+                busy = int(loop.active.sum())
+                ended = [int(s) for s in loop.step()]
+                indices = [int(loop.episode[s]) for s in ended]
+                for index, result in zip(indices, loop.finish(ended)):
+                    on_episode(index, result)
+                    done[index] = None
+                    stats.episodes += 1
+            stats.wall_s += time.perf_counter() - tick
+            stats.plan_s += loop.last_plan_s
+            stats.steps += 1
+            stats.slot_steps += slots
+            stats.busy_slot_steps += busy
+            if progress is not None:
+                progress(step, loop.active)
+            if stop is not None and stop.requested:
+                saving = checkpoint is not None and checkpoint_every_s > 0
+                if saving:
+                    save()
+                raise Interrupted(stop.signum, step + 1, Path(checkpoint) if saving else None)
+            if budget > 0 and time.monotonic() - started_at >= budget:
+                if checkpoint is not None:
+                    save()
+                raise WallBudgetSpent(budget, step + 1, checkpoint, len(done), len(specs))
+            if checkpoint is not None and checkpoint_every_s > 0 and time.monotonic() - last_save >= checkpoint_every_s:
+                save()
+                last_save = time.monotonic()
+    finally:
+        set_torch_threads(previous_threads)
+        with CUDA_SECTIONS.exclusive():
+            loop.close()
+    return rows_on_disk.finished()
