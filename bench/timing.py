@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import platform
 import time
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
+
+from mppi_torch.machine import cpu_model  # noqa: F401 (the benches' CPU model, one definition)
 
 
 def median_seconds(fn: Callable[[], object], repeats: int, sync: Callable[[], None] = lambda: None) -> float:
@@ -30,14 +30,3 @@ def keep_warp_logs_off_stdout() -> None:
     except ImportError:  # the CPU-only benches run without warp
         return
     warp.config.log_level = warp.LOG_WARNING
-
-
-def cpu_model() -> str:
-    """The CPU's model name (/proc/cpuinfo's, else what platform says)."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()

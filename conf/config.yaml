@@ -16,14 +16,14 @@ defaults:
   - experiment: null           # e.g. experiment=paper: a whole study
   - override hydra/job_logging: stdout   # runs print their output; no (empty) app.log in every run folder
 
-# every other setting (seed, max_steps, mppi.*, disturbance.*) has its default in the typed schema,
-# mppi_torch/config.py (RunConfig); set it on the command line, e.g. mppi.num_samples=64
+# every other setting (seed, max_steps, mppi.*, disturbance.*) has its default in its typed schema,
+# composed into RunConfig by mppi_torch/config.py; set it on the command line, e.g. mppi.num_samples=64
 
 hydra:
   job:
     chdir: false
   run:
-    dir: runs/single/${now:%Y-%m-%d}/${now:%H-%M-%S}_${task.name}_${hydra:runtime.choices.sampler}_seed${seed}
+    dir: runs/single/${now:%Y-%m-%d}/${now:%H-%M-%S}_${task.name}_${hydra:runtime.choices.sampler}_${hydra:runtime.choices.optimizer}_seed${seed}
   sweep:
     # deterministic, so rerunning a killed sweep finds (and skips) its finished runs
     dir: runs/sweeps/${sweep_name}

@@ -111,13 +111,21 @@ def optimizer_parameters(target: str) -> dict[str, object]:
 
 
 def optimizer_qualifiers(optimizer) -> list[str]:
-    """The qualifiers of an `OptimizerConfig`'s params that differ from its class's defaults
-    (``std_floor=1``): two settings of one optimizer are two methods."""
+    """The qualifiers of an `OptimizerConfig`'s params that differ from its class's label defaults
+    (``std_floor=1``): two settings of one optimizer are two methods. The label defaults are the
+    constructor's, except where the class keeps an older default for its labels
+    (`Optimizer.label_defaults`: CEM's floor, whose rows at 0.2 carry the bare label); params that
+    a result column records (`Optimizer.recorded_params`: MPPI's temperature in ``lambda``) are none."""
     import inspect
 
+    from .optimizers import optimizer_class
+
+    cls = optimizer_class(optimizer._target_)
     defaults = {name: default for name, default in optimizer_parameters(optimizer._target_).items()
                 if default is not inspect.Parameter.empty}
-    return [qualifier(k, v) for k, v in sorted((optimizer.params or {}).items()) if k not in defaults or defaults[k] != v]
+    defaults.update(cls.label_defaults)
+    return [qualifier(k, v) for k, v in sorted((optimizer.params or {}).items())
+            if k not in cls.recorded_params and (k not in defaults or defaults[k] != v)]
 
 
 def method_of(sampler, optimizer=None) -> str:

@@ -23,7 +23,7 @@ BACKENDS = ["cpu", "warp"]
 def test_every_group_combination_composes(task, sampler, backend):
     cfg = compose_config([f"task={task}", f"sampler={sampler}", f"backend={backend}"])
     assert cfg.task.name == task and sampler_class(cfg.sampler._target_).name == sampler and cfg.backend.name == backend
-    assert cfg.mppi.num_samples == 30 and cfg.mppi.horizon == 40 and cfg.mppi.temperature == 0.1
+    assert cfg.mppi.num_samples == 30 and cfg.mppi.horizon == 40 and cfg.optimizer.params["temperature"] == 0.1
 
 
 def test_defaults_are_the_papers_settings():
@@ -166,6 +166,38 @@ def test_config_error_is_a_value_error():
 def test_the_controller_settings_come_from_the_run_config_by_name():
     from mppi_torch.mppi import MPPIConfig
 
-    cfg = compose_config(["mppi.num_samples=12", "mppi.weighting=softmax", "mppi.sample_around=nominal",
-                          "mppi.assumed_delay_steps=3", "mppi.delay_sampling=after_sent", "mppi.temperature=0.5"])
-    assert MPPIConfig.from_settings(cfg.mppi) == MPPIConfig(12, 0.5, "softmax", "trajectory", 3, "after_sent", "nominal")
+    cfg = compose_config(["mppi.num_samples=12", "optimizer.params.weighting=softmax", "mppi.sample_around=nominal",
+                          "mppi.assumed_delay_steps=3", "mppi.delay_sampling=after_sent", "optimizer.params.temperature=0.5"])
+    shell = MPPIConfig.from_settings(cfg.mppi)
+    assert (shell.num_samples, shell.nominal_mode, shell.assumed_delay_steps, shell.delay_sampling, shell.sample_around) == (
+        12, "trajectory", 3, "after_sent", "nominal")
+    assert cfg.optimizer.params == {"temperature": 0.5, "weighting": "softmax"}
+
+
+def test_the_old_mppi_names_move_into_the_optimizer_params_with_one_notice(capsys):
+    from mppi_torch import controller_settings
+    from mppi_torch.rows import result_row
+
+    controller_settings._noticed.clear()
+    old = compose_config(["mppi.temperature=0.5", "mppi.weighting=softmax"])
+    again = compose_config(["mppi.temperature=0.5"])
+    notices = [line for line in capsys.readouterr().err.splitlines() if "deprecated" in line]
+    assert len(notices) == 2 and "optimizer.params.temperature" in notices[0]  # one per name, once per process
+    new = compose_config(["optimizer.params.temperature=0.5", "optimizer.params.weighting=softmax"])
+    assert old.optimizer.params == new.optimizer.params == {"temperature": 0.5, "weighting": "softmax"}
+    assert old.mppi.temperature is None and again.optimizer.params["temperature"] == 0.5
+    assert result_row(old, old.sampler, 0, 1) == result_row(new, new.sampler, 0, 1)
+    row = result_row(old, old.sampler, 0, 1)
+    assert (row["lambda"], row["weighting"], row["method"]) == (0.5, "softmax", "CubicSpline-k4")
+    with pytest.raises(ConfigError, match=r"mppi.temperature=0.5 and optimizer.params.temperature=0.3 disagree"):
+        compose_config(["mppi.temperature=0.5", "optimizer.params.temperature=0.3"])
+
+
+def test_an_unknown_optimizer_parameter_names_the_valid_ones():
+    with pytest.raises(ConfigError, match=r"optimizer.params.rounds: DIAL \(dial\) has no parameter 'rounds'; "
+                                          r"its parameters are \[.*'iterations'.*\]"):
+        compose_config(["optimizer=dial", "optimizer.params.rounds=0"])
+    with pytest.raises(ConfigError, match=r"did you mean optimizer.params.temperature\?"):
+        compose_config(["optimizer.params.temperatur=0.2"])  # the default optimizer, MPPI
+    with pytest.raises(ConfigError, match=r"CEM \(cem\) has no parameter 'std_flor'.*did you mean optimizer.params.std_floor"):
+        compose_config(["optimizer=cem", "+optimizer.params.std_flor=1"])  # added past Hydra: the run's own check

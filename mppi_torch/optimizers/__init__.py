@@ -19,7 +19,8 @@ from .adaptive import COVARIANCES, AdaptiveCovariance
 from .base import REGISTRY, Optimizer, registered_optimizers
 from .cem import CEM
 from .dial import DIAL
-from .mppi import MPPI, WEIGHTINGS, check_temperature, mppi_weights, weighted_mean
+from .mppi import (DEFAULT_TEMPERATURE, DEFAULT_WEIGHTING, MPPI, WEIGHTINGS, check_temperature, mppi_weights, weighted_mean,
+                   weighted_update)
 from .predictive import PredictiveSampling
 
 
@@ -30,9 +31,8 @@ def optimizer_class(target: str) -> type[Optimizer]:
 
 
 def make_optimizer(name: str, settings: Any, **params: Any) -> Optimizer:
-    """Build an optimizer by config name ('cem', ...) or class path for a run's ``mppi`` settings
-    (an MPPIConfig: the budget num_samples, and what the optimizer reads of them); ``params`` are
-    its own arguments."""
+    """Build an optimizer by config name ('cem', ...) or class path for the budget of a run's
+    ``mppi`` settings (``settings.num_samples``); ``params`` are its own arguments."""
     return optimizer_class(name).from_settings(settings, params)
 
 
@@ -43,7 +43,7 @@ def build_optimizer(config: Any, settings: Any) -> Optimizer:
 
 
 __all__ = [
-    "AdaptiveCovariance", "CEM", "COVARIANCES", "DIAL", "MPPI", "Optimizer", "PredictiveSampling", "WEIGHTINGS",
-    "build_optimizer", "check_temperature", "make_optimizer", "mppi_weights", "optimizer_class", "registered_optimizers",
-    "weighted_mean",
+    "AdaptiveCovariance", "CEM", "COVARIANCES", "DEFAULT_TEMPERATURE", "DEFAULT_WEIGHTING", "DIAL", "MPPI", "Optimizer",
+    "PredictiveSampling", "WEIGHTINGS", "build_optimizer", "check_temperature", "make_optimizer", "mppi_weights",
+    "optimizer_class", "registered_optimizers", "weighted_mean", "weighted_update",
 ]

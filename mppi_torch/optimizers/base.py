@@ -41,7 +41,8 @@ class Optimizer(abc.ABC):
     - optionally ``draw_noise`` (default: the sampler's own noise), ``iterations`` (default 1 per
       control step), ``includes_nominal`` (sample 0 is the unperturbed nominal), ``reset`` and
       ``state_dict`` / ``load_state_dict`` for state kept across control steps, and
-      ``reads_settings``: the run's ``mppi.*`` settings it reads besides ``num_samples``.
+      ``label_defaults``: the parameter values its method labels leave out where they differ
+      from today's defaults (the values its first rows ran at, so that a label names one setting).
 
     An optimizer is built as ``cls(num_samples=N, **params)``: N is the budget, rollouts per
     control step, split evenly over the iterations of a step (`samples_per_iteration`), and
@@ -53,9 +54,12 @@ class Optimizer(abc.ABC):
     label: ClassVar[str] = ""
     # sample 0 of every iteration is the nominal itself, so the update can keep it (predictive sampling)
     includes_nominal: ClassVar[bool] = False
-    # the run's mppi.* settings (besides num_samples) this optimizer reads: a setting that it does not
-    # read, set away from its default, is a configuration error (it would change nothing)
-    reads_settings: ClassVar[tuple[str, ...]] = ()
+    # parameter values a method label leaves out, where they are not the constructor's defaults: a
+    # default changed after rows were written keeps its old value here, so that the old rows' label
+    # ("CEM / ...") still means the setting they ran at, and the new default is qualified
+    label_defaults: ClassVar[dict[str, Any]] = {}
+    # parameters a result column of their own records (MPPI's temperature: `lambda`): no label qualifiers
+    recorded_params: ClassVar[tuple[str, ...]] = ()
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -77,8 +81,8 @@ class Optimizer(abc.ABC):
 
     @classmethod
     def from_settings(cls, settings: Any, params: Mapping[str, Any] | None = None) -> "Optimizer":
-        """The optimizer for a run's ``mppi`` settings (MPPIConfig or MPPISettings) and its own params.
-        A leaf class that reads settings besides ``num_samples`` (``reads_settings``) overrides this."""
+        """The optimizer for a run's budget (``settings.num_samples``, an MPPIConfig or the run's
+        ``mppi`` settings) and its own params (an ``optimizer.params``)."""
         return cls(num_samples=settings.num_samples, **dict(params or {}))
 
     def iterations(self, first: bool) -> int:

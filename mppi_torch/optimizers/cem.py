@@ -36,14 +36,18 @@ class CEM(Optimizer):
     elite_fraction: the share of the N samples kept (at least 2 of them, for a spread).
     std_smoothing: weight of the old spread in the refit, s <- a s + (1 - a) s_elite (0: plain CEM).
     std_floor / std_ceiling: bounds on the relative spread (1 = the task's sigma), so it neither
-    collapses onto the nominal nor grows without limit.
+    collapses onto the nominal nor grows without limit. The floor's default is 1, the task's sigma:
+    at 0.2 the spread collapses and no walk succeeds (docs/results/optimizers/).
     """
 
     name = "cem"
     label = "CEM"
+    # rows before the floor's default became 1 ran at 0.2 under the bare label "CEM / ...": labels
+    # keep naming that setting so, and qualify today's default as "(std_floor=1)", as those rows did
+    label_defaults = {"std_floor": 0.2}
 
     def __init__(self, num_samples: int, elite_fraction: float = 0.2, std_smoothing: float = 0.5,
-                 std_floor: float = 0.2, std_ceiling: float = 2.0) -> None:
+                 std_floor: float = 1.0, std_ceiling: float = 2.0) -> None:
         super().__init__(num_samples)
         if not 0 < elite_fraction <= 1:
             raise ValueError(f"elite_fraction={elite_fraction} must be in (0, 1]")

@@ -13,6 +13,9 @@ import torch
 from .base import Optimizer
 
 WEIGHTINGS = ("softmax", "minmax")
+# the paper's temperature lambda and the reference code's weighting: MPPI's defaults
+DEFAULT_TEMPERATURE = 0.1
+DEFAULT_WEIGHTING = "minmax"
 
 
 def check_temperature(temperature: float, prefix: str = "") -> None:
@@ -64,13 +67,15 @@ def weighted_update(nominal: torch.Tensor, values: torch.Tensor, weights: torch.
 class MPPI(Optimizer):
     """The paper's MPPI: the nominal moves by the importance-weighted mean of the samples' offsets,
     u_bar <- u_bar + sum_k w_k (u_k - u_bar), with w = `mppi_weights` (temperature lambda and the
-    weighting from the run's ``mppi.temperature`` / ``mppi.weighting``). One iteration per control
-    step, no state beyond the nominal: the sampler's noise as it is."""
+    weighting: a run's ``optimizer.params.temperature`` / ``.weighting``, which the result columns
+    ``lambda`` and ``weighting`` record). One iteration per control step, no state beyond the
+    nominal: the sampler's noise as it is."""
 
     name = "mppi"
-    reads_settings = ("temperature", "weighting")
+    recorded_params = ("temperature", "weighting")
 
-    def __init__(self, num_samples: int, temperature: float = 0.1, weighting: str = "minmax") -> None:
+    def __init__(self, num_samples: int, temperature: float = DEFAULT_TEMPERATURE,
+                 weighting: str = DEFAULT_WEIGHTING) -> None:
         super().__init__(num_samples)
         if weighting not in WEIGHTINGS:
             raise ValueError(f"weighting={weighting!r}; valid: {list(WEIGHTINGS)}")
@@ -80,8 +85,12 @@ class MPPI(Optimizer):
 
     @classmethod
     def from_settings(cls, settings: Any, params: Mapping[str, Any] | None = None) -> "MPPI":
-        return cls(num_samples=settings.num_samples, temperature=settings.temperature, weighting=settings.weighting,
-                   **dict(params or {}))
+        """MPPI for the budget of ``settings``; an MPPIConfig's temperature and weighting (the
+        controller's default rule in Python, `SamplingController` without an optimizer) are the
+        values that ``params`` (a run's ``optimizer.params``) override."""
+        given = {k: getattr(settings, k, None) for k in ("temperature", "weighting")}
+        merged = {**{k: v for k, v in given.items() if v is not None}, **dict(params or {})}
+        return cls(num_samples=settings.num_samples, **merged)
 
     def update(self, nominal, values, batch, costs, active):
         return weighted_update(nominal, values, mppi_weights(costs, self.temperature, self.weighting))

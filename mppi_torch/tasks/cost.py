@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import torch
 
-from ..config import CostWeightsConfig
+from .settings import CostWeightsConfig
 
 NQ_BASE, NV_BASE, NJ = 7, 6, 12
 

@@ -10,7 +10,7 @@ import copy
 import dataclasses
 from typing import TYPE_CHECKING
 
-from ..config import TaskConfig
+from .settings import TaskConfig
 
 if TYPE_CHECKING:
     from ..robots import Robot

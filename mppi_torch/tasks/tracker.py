@@ -15,7 +15,8 @@ import numpy as np
 import torch
 
 from ..shapes import require_shape
-from ..config import TaskConfig, build_robot
+from ..robots.settings import build_robot
+from .settings import TaskConfig
 from .on_robot import task_for_robot
 
 
