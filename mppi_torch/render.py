@@ -176,13 +176,15 @@ class FrameRenderer:
     ) -> None:
         import mujoco
 
+        from .robots.physics import TRUNK
+
         if int(width) != width or int(height) != height or width < 1 or height < 1:
             raise ValueError(f"frame size must be positive integers, got width={width!r} height={height!r}")
         self.model, self.width, self.height = model, int(width), int(height)
         self.camera = _camera_of(model, camera)
         self.goals = np.zeros((0, 3)) if goals is None else np.asarray(goals, dtype=np.float64).reshape(-1, 3)
         self.grid = grid
-        self._trunk = model.body("trunk").id  # the grid follows it
+        self._trunk = model.body(TRUNK).id  # the grid follows it
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
         _, context_cls = gl_context_class()

@@ -18,7 +18,8 @@ from typing import Any, Callable, Sequence
 import mujoco
 import numpy as np
 
-from mppi_torch.robots.physics import finish_scene
+from mppi_torch.paths import CONF_DIR
+from mppi_torch.robots.physics import TRUNK, finish_scene
 
 TERRAIN_CONTYPE = 1
 TERRAIN_CONAFFINITY = 2
@@ -50,6 +51,25 @@ _DECIMALS = 12
 def _riser_xs(first_riser_x: float, tread_depth: float, num_risers: int) -> np.ndarray:
     """(num_risers,) x of each riser face."""
     return np.round(first_riser_x + tread_depth * np.arange(num_risers), _DECIMALS)
+
+
+STAIRS_TASK = CONF_DIR / "task" / "stairs.yaml"  # the paper's staircase: its numbers stand there alone
+
+
+def paper_stairs() -> dict[str, Any]:
+    """The stairs task's staircase (``terrain`` of conf/task/stairs.yaml, kind aside): the defaults of
+    `add_stairs` and `stairs_height_at`, so the numbers stand in the task file only."""
+    from omegaconf import OmegaConf
+
+    terrain = OmegaConf.to_container(OmegaConf.load(STAIRS_TASK).terrain)
+    return {name: terrain[name] for name in STAIRS_FIELDS}
+
+
+def _stairs_args(given: dict[str, Any]) -> dict[str, Any]:
+    """``given`` staircase parameters with those left None taken from `paper_stairs`."""
+    missing = [name for name, value in given.items() if value is None]
+    defaults = paper_stairs() if missing else {}
+    return {name: defaults[name] if value is None else value for name, value in given.items()}
 
 
 @dataclass(frozen=True)
@@ -108,18 +128,23 @@ def _validate_stairs(num_risers: int, riser_height: float, tread_depth: float,
 def stairs_height_at(
     x: np.ndarray | float,
     *,
-    num_risers: int = 10,
-    riser_height: float = 0.15,
-    tread_depth: float = 0.2,
-    width: float = 1.5,
-    first_riser_x: float = 1.1,
-    landing_end_x: float = 3.5,
+    num_risers: int | None = None,
+    riser_height: float | None = None,
+    tread_depth: float | None = None,
+    width: float | None = None,
+    first_riser_x: float | None = None,
+    landing_end_x: float | None = None,
 ) -> np.ndarray:
     """Top height of the staircase from :func:`add_stairs` at x (any shape), 0 off it.
 
     A point exactly on a riser face counts as on the upper step. ``width`` is
     accepted so callers can pass the same keyword set as :func:`add_stairs`.
+    A parameter left None is the stairs task's (`paper_stairs`).
     """
+    args = _stairs_args(dict(num_risers=num_risers, riser_height=riser_height, tread_depth=tread_depth, width=width,
+                             first_riser_x=first_riser_x, landing_end_x=landing_end_x))
+    num_risers, riser_height, tread_depth, width, first_riser_x, landing_end_x = (
+        args[k] for k in ("num_risers", "riser_height", "tread_depth", "width", "first_riser_x", "landing_end_x"))
     _validate_stairs(num_risers, riser_height, tread_depth, first_riser_x, landing_end_x, width)
     x = np.asarray(x, dtype=np.float64)
     # Same riser positions as the geoms, so the lookup agrees with the model at edges.
@@ -132,20 +157,23 @@ def stairs_height_at(
 def add_stairs(
     spec: mujoco.MjSpec,
     *,
-    num_risers: int = 10,
-    riser_height: float = 0.15,
-    tread_depth: float = 0.2,
-    width: float = 1.5,
-    first_riser_x: float = 1.1,
-    landing_end_x: float = 3.5,
+    num_risers: int | None = None,
+    riser_height: float | None = None,
+    tread_depth: float | None = None,
+    width: float | None = None,
+    first_riser_x: float | None = None,
+    landing_end_x: float | None = None,
     friction: float = 1.0,
 ) -> StairsGeometry:
     """Add solid step boxes "stair_0".."stair_{n-1}" (the last is the landing).
 
     Each box rests on z = 0, so there are no gaps under treads to snag a foot.
-    Defaults: 10 risers of 0.15 m, 0.2 m treads from x = 1.1 m, landing at
-    1.5 m from x = 2.9 to 3.5 m, 1.5 m wide.
+    A parameter left None is the stairs task's (`paper_stairs`, conf/task/stairs.yaml).
     """
+    args = _stairs_args(dict(num_risers=num_risers, riser_height=riser_height, tread_depth=tread_depth, width=width,
+                             first_riser_x=first_riser_x, landing_end_x=landing_end_x))
+    num_risers, riser_height, tread_depth, width, first_riser_x, landing_end_x = (
+        args[k] for k in ("num_risers", "riser_height", "tread_depth", "width", "first_riser_x", "landing_end_x"))
     _validate_stairs(num_risers, riser_height, tread_depth, first_riser_x, landing_end_x, width)
     geo = StairsGeometry(num_risers, riser_height, tread_depth, width, first_riser_x, landing_end_x)
     for i, (x0, x1, top) in enumerate(zip(geo.x_starts, geo.x_ends, geo.tops)):
@@ -318,7 +346,7 @@ def _add_viewing(spec: mujoco.MjSpec) -> None:
     zaxis = np.cross(xaxis, yaxis)
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, np.stack([xaxis, yaxis, zaxis], axis=1).ravel())
-    spec.body("trunk").add_camera(
+    spec.body(TRUNK).add_camera(
         name="tracking", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
         pos=[0.0, -2.0, 0.6], quat=quat.tolist(),
     )

@@ -207,7 +207,8 @@ def test_optimizer_settings_that_do_not_fit_are_one_line_config_errors():
         compose_config(["optimizer=dial", "mppi.num_samples=31"])
     with pytest.raises(ConfigError, match=r"optimizer \(CEM\): elite_fraction=0.01 of N=30 keeps 1 elite"):
         compose_config(["optimizer=cem", "optimizer.params.elite_fraction=0.01"])
-    with pytest.raises(ConfigError, match=r"optimizer.params=.*do not fit PredictiveSampling"):
+    with pytest.raises(ConfigError, match=r"optimizer.params.temperature: PredictiveSampling \(predictive\) has no "
+                                          r"parameter 'temperature'; it takes none"):
         compose_config(["optimizer=predictive", "+optimizer.params.temperature=2"])
     with pytest.raises(ConfigError, match=r"optimizer._target_='their_pkg.Missing' cannot be imported"):
         compose_config(["optimizer._target_=their_pkg.Missing"])

@@ -45,8 +45,8 @@ def unknown_parameter(key: str, cls: type, params: Mapping[str, Any]) -> str | N
         if name not in valid:
             close = difflib.get_close_matches(name, list(valid), n=1)
             hint = f"; did you mean {key}.params.{close[0]}?" if close else ""
-            return (f"{key}.params.{name}: {cls.__name__} ({cls.name}) has no parameter {name!r}; "
-                    f"its parameters are {sorted(valid) or 'none'}{hint}")
+            takes = f"its parameters are {sorted(valid)}" if valid else "it takes none"
+            return f"{key}.params.{name}: {cls.__name__} ({cls.name}) has no parameter {name!r}; {takes}{hint}"
     return None
 
 

@@ -83,6 +83,12 @@ class Robot:
         return len(self.ctrl_min)
 
     @property
+    def trunk_body(self) -> str:
+        """The body every scene of this robot names its floating base (`physics.TRUNK`): the body
+        the plants push and weigh, the cameras and the render grid follow."""
+        return TRUNK
+
+    @property
     def leg_names(self) -> tuple[str, ...]:
         """The legs in the model's joint order."""
         return tuple(leg.name for leg in self.legs)

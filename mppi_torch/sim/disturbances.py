@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 import torch
 
+from ..robots.physics import TRUNK
 from .base import Plant
 
 
@@ -41,7 +42,7 @@ def perturb_plant_model(model: mujoco.MjModel, dist: DisturbanceConfig) -> mujoc
     """Apply the model-level disturbances to a (plant) model in place and return it."""
     model.geom_friction[:, 0] *= dist.friction_scale
     if dist.payload_mass:
-        trunk = model.body("trunk").id
+        trunk = model.body(TRUNK).id
         scale = (model.body_mass[trunk] + dist.payload_mass) / model.body_mass[trunk]
         model.body_mass[trunk] *= scale
         model.body_inertia[trunk] *= scale

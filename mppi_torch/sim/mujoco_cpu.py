@@ -11,6 +11,7 @@ import numpy as np
 import torch
 from mujoco import rollout as mj_rollout
 
+from ..robots.physics import TRUNK
 from ..shapes import require_shape
 from .base import StageCost
 from .threads import usable_cores
@@ -98,7 +99,7 @@ class CpuPlant:
         self.model = model
         self.keyframe_id = model.key(keyframe).id
         self.substeps = int(substeps)
-        self.trunk_id = model.body("trunk").id
+        self.trunk_id = model.body(TRUNK).id
         self.datas = [mujoco.MjData(model) for _ in range(batch_size)]
         self.reset()
 

@@ -32,6 +32,7 @@ import warp as wp
 
 import mujoco_warp as mjw
 
+from ..robots.physics import TRUNK
 from ..shapes import require_shape
 from .base import StageCost
 
@@ -525,7 +526,7 @@ class WarpPlant:
         self.model = model
         self.B = int(batch_size)
         self.substeps = int(substeps)
-        self.trunk_id = model.body("trunk").id
+        self.trunk_id = model.body(TRUNK).id
         self.keyframe_id = model.key(keyframe).id
         self.wp_device = wp.get_device(device or default_device())
         self.device = torch.device(wp.device_to_torch(self.wp_device))

@@ -79,16 +79,8 @@ class ModelConfig:
 @dataclass
 class TerrainConfig:
     """The terrain beside the ground plane: a ``kind`` registered in :mod:`mppi_torch.scenes`
-    (``TERRAIN_KINDS``: flat, stairs, box, ...) and that kind's parameters, e.g. in a task YAML::
-
-        terrain:
-          kind: stairs
-          riser_height: 0.15
-          tread_depth: 0.2
-          num_risers: 10
-          first_riser_x: 1.1
-          landing_end_x: 3.5
-          width: 1.5
+    (``TERRAIN_KINDS``: flat, stairs, box, ...) and that kind's parameters, as a task YAML gives them
+    (conf/task/stairs.yaml's ``terrain`` is the paper's staircase, and its numbers stand there only).
 
     The built-in kinds' parameters are typed fields here, each one required by its kind and an
     error under another (validate_run_config names it); a kind registered by a user reads its own
