@@ -1,6 +1,7 @@
 """The optimizers inside the shell: each update rule's maths, its state, and that every one works
 with every sampler in both nominal spaces, in mixed lockstep batches, and through checkpoints."""
 
+import json
 import math
 
 import numpy as np
@@ -242,10 +243,14 @@ def test_rows_and_labels_name_the_optimizer_and_mppi_rows_keep_the_papers_label(
     dial = compose_config(["optimizer=dial", "sampler=zoh"])
     row = result_row(dial, dial.sampler, 0, 1)
     assert (row["method"], row["optimizer"], row["iterations"], row["N"]) == ("DIAL / ZOH-k4", "dial", 2, 30)
-    cem = compose_config(["optimizer=cem", "planner=impratio10"])
-    assert result_row(cem, cem.sampler, 0, 1)["method"] == "CEM / CubicSpline-k4 (planner=impratio10)"
-    floor = compose_config(["optimizer=cem", "optimizer.params.std_floor=1.0"])  # another setting: another method
-    assert result_row(floor, floor.sampler, 0, 1)["method"] == "CEM / CubicSpline-k4 (std_floor=1)"
+    old_floor = compose_config(["optimizer=cem", "planner=impratio10", "optimizer.params.std_floor=0.2"])
+    assert result_row(old_floor, old_floor.sampler, 0, 1)["method"] == "CEM / CubicSpline-k4 (planner=impratio10)"
+    # the default floor is 1 now; its label is still the one rows at floor 1 carried before, so they pool
+    cem = compose_config(["optimizer=cem"])
+    row = result_row(cem, cem.sampler, 0, 1)
+    assert row["method"] == "CEM / CubicSpline-k4 (std_floor=1)"
+    assert json.loads(row["optimizer_params"]) == {"elite_fraction": 0.2, "std_ceiling": 2.0, "std_floor": 1.0,
+                                                   "std_smoothing": 0.5}
 
 
 def test_mixed_optimizers_in_one_batch_equal_each_episode_alone():
