@@ -28,7 +28,8 @@ def sweep(tmp_path_factory):
 def test_rows_of_an_optimizer_sweep_name_their_update_rule(sweep):
     rows = [json.loads(p.read_text())[0] for p in sorted(sweep.glob("*/results.json"))]
     assert sorted({(r["optimizer"], r["method"], r["iterations"]) for r in rows}) == [
-        ("cem", "CEM / CubicSpline-k4", 1), ("cem", "CEM / ZOH-k4", 1), ("dial", "DIAL / CubicSpline-k4", 2),
+        # CEM's default floor is 1: labelled as the rows at floor 1 were before it became the default
+        ("cem", "CEM / CubicSpline-k4 (std_floor=1)", 1), ("cem", "CEM / ZOH-k4 (std_floor=1)", 1), ("dial", "DIAL / CubicSpline-k4", 2),
         ("dial", "DIAL / ZOH-k4", 2), ("mppi", "CubicSpline-k4", 1), ("mppi", "ZOH-k4", 1)]
 
 
@@ -36,7 +37,7 @@ def test_the_report_compares_each_optimizer_with_mppi_on_the_same_sampler(sweep,
     paths = write_report(sweep, tmp_path / "report", n_boot=50)
     table = pd.read_csv(paths["optimizers_csv"])
     assert set(zip(table["method"], table["optimizer"])) == {
-        (s, o) for s in ("CubicSpline-k4", "ZOH-k4") for o in ("mppi", "cem", "dial")}
+        (s, o) for s in ("CubicSpline-k4", "ZOH-k4") for o in ("mppi", "cem (std_floor=1)", "dial")}
     assert table[table["optimizer"] == "mppi"]["p_vs_mppi"].isna().all()
     assert table[table["optimizer"] != "mppi"]["p_vs_mppi"].between(0, 1).all()
     assert (table["n"] == 2).all() and set(table["rank"]) <= {1, 2}
