@@ -115,6 +115,7 @@ class ClosedLoop:
         self.backend = backend if backend is not None else run.backend(self.S, N)
         self.plant = plant if plant is not None else run.plant(self.S, plant_seeds)
         self.cost = run.cost(self.S)
+        self._launches: dict[int, tuple] = {}  # smaller launches of an emptying pool: size -> (backend, cost)
         self.tracker = run.tracker(self.S)
         self.controls = torch.empty(self.S, N, H, m, **like)
         self.T = cfg.max_steps
@@ -213,7 +214,9 @@ class ClosedLoop:
         round left sits out: it draws from a stream of its own (not its episode's, which then
         draws exactly what it would alone) and its nominal is kept."""
         like = self.like
-        self.cost.set_reference(*(torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")))
+        references = [torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")]
+        self.cost.set_reference(*references)
+        launch = self._launch(active_t, references)
         sigma = torch.as_tensor(refs["sigma"], **like)
         qpos, qvel = qpos.to(**like), qvel.to(**like)
         groups = [g for g in self.groups.values() if g.slots]
@@ -235,7 +238,7 @@ class ClosedLoop:
                     self.controls[group.index, samples:] = batch.controls[:, :1]
                 taking = None if all(in_round) else torch.tensor(in_round, device=self.device)
                 batches.append((group, batch, samples, taking))
-            costs = self.backend.rollout_costs(qpos, qvel, self.controls, self.cost)
+            costs = self._rollout_costs(qpos, qvel, launch)
             for group, batch, samples, taking in batches:
                 active = active_t[group.index] if taking is None else active_t[group.index] & taking
                 group.controller.refine(batch, costs[group.index, :samples], active)
@@ -243,6 +246,44 @@ class ClosedLoop:
         for group in groups:
             trajectory[group.index] = group.controller.nominal_trajectory()
         return trajectory
+
+    def _launch(self, active_t: torch.Tensor, references: list[torch.Tensor]):
+        """Which worlds this plan rolls out: all S slots' (None), or, once the episodes in flight
+        fit a smaller launch, their rows (R,) padded to that launch's size with a backend and cost of
+        that size. The CPU backend steps exactly the rows in flight; the Warp backend keeps one
+        graph for each of S, S/2, S/4, ... (built on first use), so that an emptying pool's tail
+        does not simulate its idle slots."""
+        rows = torch.nonzero(active_t).squeeze(1)
+        count = len(rows)
+        if count == 0 or count == self.S:
+            return None
+        if self.run.cfg.backend.name == "cpu":
+            size = count
+        else:
+            if not self.owns:  # a backend passed in has one size
+                return None
+            size = self.S
+            while size // 2 >= count and size // 2 >= 1:
+                size //= 2
+            if size == self.S:
+                return None
+        if size not in self._launches:
+            backend = self.backend if self.run.cfg.backend.name == "cpu" else self.run.backend(size, self.controls.shape[1])
+            self._launches[size] = (backend, self.run.cost(size))
+        backend, cost = self._launches[size]
+        index = torch.cat([rows, rows[:1].expand(size - count)]) if size > count else rows
+        cost.set_reference(*(r[index] for r in references))
+        return rows, index, backend, cost
+
+    def _rollout_costs(self, qpos: torch.Tensor, qvel: torch.Tensor, launch) -> torch.Tensor:
+        """(S, N) rollout costs of the plan's launch (`_launch`); rows not launched cost inf."""
+        if launch is None:
+            return self.backend.rollout_costs(qpos, qvel, self.controls, self.cost)
+        rows, index, backend, cost = launch
+        launched = backend.rollout_costs(qpos[index], qvel[index], self.controls[index], cost)
+        costs = torch.full(self.controls.shape[:2], float("inf"), dtype=launched.dtype, device=launched.device)
+        costs[rows] = launched[:len(rows)]
+        return costs
 
     def _advance(self, control_steps: int) -> None:
         """Warm-start every controller by the control steps until its next plan."""
@@ -389,6 +430,9 @@ class ClosedLoop:
 
     def close(self) -> None:
         """Release the backend and plant if this loop built them."""
+        for backend, _ in self._launches.values():
+            if backend is not self.backend:
+                backend.close()
         if self.owns:
             self.backend.close()
             self.plant.close()

@@ -84,6 +84,7 @@ class PoolStats:
     wall_s: float = 0.0
     plan_s: float = 0.0
     episodes: int = 0
+    planned_slot_steps: int = 0  # slot-steps at which an episode in flight was planned for
 
     @property
     def occupancy(self) -> float:
@@ -93,7 +94,7 @@ class PoolStats:
         return {"steps": self.steps, "slot_steps": self.slot_steps, "busy_slot_steps": self.busy_slot_steps,
                 "occupancy": self.occupancy, "wall_s": self.wall_s, "plan_s": self.plan_s,
                 "outside_iteration_fraction": 1.0 - self.plan_s / self.wall_s if self.wall_s else 0.0,
-                "episodes": self.episodes}
+                "episodes": self.episodes, "planned_slot_steps": self.planned_slot_steps}
 
 
 def pool_fingerprint(cfg: RunConfig, specs: Sequence[EpisodeSpec], slots: int) -> str:
@@ -105,7 +106,8 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
              on_episode: Callable[[int, EpisodeResult], None], *, slots: int | None = None,
              checkpoint: Path | None = None, checkpoint_every_s: float = 0.0, stop: StopSignals | None = None,
              max_wall_s: float | None = None, progress: Callable[[int, np.ndarray], None] | None = None,
-             stats: PoolStats | None = None) -> dict[int, dict]:
+             stats: PoolStats | None = None,
+             before_close: Callable[[ClosedLoop], None] | None = None) -> dict[int, dict]:
     """Run the queue ``specs`` through ``slots`` slots (default cfg.pool.slots); returns {index: row}
     of every episode once all are finished.
 
@@ -113,7 +115,8 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
     the control step it ends; the rows found in ``folder`` (`EpisodeRows`) are not run again.
     checkpoint / checkpoint_every_s / stop: as `mppi_torch.episode.run_episodes`. max_wall_s
     (default cfg.pool.max_wall_s; 0: none): the budget after which the pool saves its checkpoint
-    and raises `WallBudgetSpent`. stats: filled in with what the pool did.
+    and raises `WallBudgetSpent`. stats: filled in with what the pool did. before_close(loop): called
+    once the queue is done, before the loop's backend is released (a bench times the raw engine on it).
     """
     check_device_present(cfg.backend.device)
     started_at = time.monotonic()
@@ -165,6 +168,7 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
             tick = time.perf_counter()
             with CUDA_SECTIONS.exclusive() if step == loop.first_step or eager_warp else CUDA_SECTIONS.shared():
                 busy = int(loop.active.sum())
+                planned = loop.can_start()  # a plan starts at this step
                 ended = [int(s) for s in loop.step()]
                 indices = [int(loop.episode[s]) for s in ended]
                 for index, result in zip(indices, loop.finish(ended)):
@@ -173,6 +177,7 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
                     stats.episodes += 1
             stats.wall_s += time.perf_counter() - tick
             stats.plan_s += loop.last_plan_s
+            stats.planned_slot_steps += busy if planned else 0
             stats.steps += 1
             stats.slot_steps += slots
             stats.busy_slot_steps += busy
@@ -190,6 +195,8 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
             if checkpoint is not None and checkpoint_every_s > 0 and time.monotonic() - last_save >= checkpoint_every_s:
                 save()
                 last_save = time.monotonic()
+        if before_close is not None:
+            before_close(loop)
     finally:
         set_torch_threads(previous_threads)
         with CUDA_SECTIONS.exclusive():

@@ -110,7 +110,13 @@ class WaypointTracker:
         base_vel_ref = np.zeros((B, 6))
         base_vel_ref[:, :2] = self.cmd_vel[self.goal_index]
         gait = self.current_gait
-        joint_ref = np.stack([self.gaits[g].window(int(self.phase[b, g]), horizon, stride) for b, g in enumerate(gait)])
+        # each gait's rows at once (a pool's hundreds of episodes): the window rows of GaitReference.window
+        joint_ref = np.empty((B, horizon, self.gaits[0].table.shape[1]))
+        offsets = int(stride) * np.arange(horizon)
+        for g, reference in enumerate(self.gaits):
+            rows = np.nonzero(gait == g)[0]
+            if rows.size:
+                joint_ref[rows] = reference.table[(self.phase[rows, g][:, None] + offsets) % reference.period_steps]
         return {
             "joint_ref": joint_ref,
             "goal_pos": goal,
