@@ -2,12 +2,13 @@
 
 With no arguments: walk_straight with CubicSpline-k4 on the CPU backend, one episode, progress (a
 bar on a terminal), metrics printed and written (with the resolved config) into the run directory under
-runs/. SIGINT and SIGTERM stop it cleanly (`mppi_torch.interrupts`, `jobs.execute`).
+runs/. SIGINT, SIGTERM and SIGUSR2 stop it cleanly (`mppi_torch.interrupts`, `jobs.execute`).
 Composition lives in `mppi_torch.compose`, a job's run and its rows in `mppi_torch.jobs`.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -36,13 +37,51 @@ def _hydra_main(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from .interrupts import STOP  # the module's own, also in a job process a launcher unpickled this function in
     from .jobs import execute
     from .rows import variant_label
 
     run = run_config_or_exit(cfg)
     hydra_cfg = HydraConfig.get()
     variant = variant_label(hydra_cfg.overrides.task, hydra_cfg.job.config.override_dirname.exclude_keys)
-    execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN, variant, STOP)
+    # `main` has entered STOP already; a job process of submitit's launchers enters it here, over
+    # submitit's own handlers, which it passes the warning signal on to (mppi_torch.interrupts)
+    with STOP:
+        execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN, variant, STOP)
+
+
+def _hydra_main_reporting_a_full_disk() -> None:
+    """`_hydra_main` under Hydra's error report, except that a full disk met by Hydra's own writes
+    (the sweep's multirun.yaml, a job's .hydra/) is one line naming the folder and its free space
+    (exit 1), as `jobs.execute` reports one met by a job. Hydra lets the error out to be told apart."""
+    from .io import disk_full_line, is_disk_full
+
+    asked = os.environ.get("HYDRA_FULL_ERROR")
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        _hydra_main()
+    except Exception as err:
+        if is_disk_full(err):
+            failed = getattr(err, "filename", None)
+            folder = Path(failed).parent if failed else Path.cwd()
+            print(f"mppi-run: {disk_full_line(folder, err)}; the finished runs are kept; free some space, then run "
+                  "the same command again", file=sys.stderr, flush=True)
+            sys.exit(1)
+        if asked is not None:
+            raise
+        from hydra._internal.utils import run_and_report
+
+        os.environ.pop("HYDRA_FULL_ERROR")
+
+        def report() -> None:
+            raise err
+
+        run_and_report(report)  # Hydra's own report of every other error, and its exit 1
+    finally:
+        if asked is None:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        else:
+            os.environ["HYDRA_FULL_ERROR"] = asked
 
 
 def _one_line_warning(message, category, filename, lineno, line=None) -> str:
@@ -81,7 +120,7 @@ def main() -> None:
     warnings.formatwarning = _one_line_warning
     try:
         with STOP:
-            _hydra_main()
+            _hydra_main_reporting_a_full_disk()
     except KeyboardInterrupt:  # a second signal while a control step was still running
         print("mppi-run: stopped at once by a second signal; what the last periodic checkpoint saved is kept",
               file=sys.stderr)

@@ -24,7 +24,7 @@ from typing import Any, Sequence
 import torch
 
 from .config import BOOKKEEPING_KEYS
-from .io import atomic_write
+from .io import write_torch
 
 CHECKPOINT_NAME = "checkpoint.pt"
 FORMAT_VERSION = 1
@@ -41,7 +41,7 @@ def job_fingerprint(cfg: Any, episodes: Sequence[Any]) -> str:
 def save_checkpoint(path: str | os.PathLike, fingerprint: str, state: dict[str, Any]) -> Path:
     """Write {fingerprint, step, ...state} atomically (tensors, numbers, strings, lists, dicts)."""
     payload = {"format": FORMAT_VERSION, "fingerprint": fingerprint, **state}
-    return atomic_write(path, lambda tmp: torch.save(payload, tmp))
+    return write_torch(path, payload)
 
 
 def load_checkpoint(path: str | os.PathLike, fingerprint: str) -> dict[str, Any] | None:

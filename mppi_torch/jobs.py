@@ -1,8 +1,10 @@
 """One job of a run or sweep: its episodes, run and written as result rows, or a recorded crash.
 
-A job's ``results.json`` is written last and atomically, so its presence marks the job finished
-and a rerun of a killed sweep skips it (`execute`); until then the episodes in flight are
-checkpointed, and a rerun continues from the checkpoint.
+A job's ``results.json`` is written atomically once its episodes end, so its presence marks the job
+finished and a rerun of a killed sweep skips it (`execute`); until then the episodes in flight are
+checkpointed, and a rerun continues from the checkpoint. Its traces follow the rows, so a trace a
+full disk refuses is a warning in its row, not a lost episode (`write_results`). A worker claims a
+job before running it (`CLAIM_NAME`), so that several workers of one sweep split it.
 """
 
 from __future__ import annotations
@@ -41,6 +43,9 @@ def failure_rows(cfg: RunConfig, error: BaseException, variant: str = "") -> lis
     ]
 
 
+# the lock file in a job's folder that its worker holds while it runs the job (`execute`, `mppi_torch.claims`)
+CLAIM_NAME = "claim.lock"
+
 # without a terminal (a log file, a scheduler's output) progress is a line this often, not a bar
 PROGRESS_LINE_EVERY_S = 60.0
 
@@ -48,18 +53,17 @@ PROGRESS_LINE_EVERY_S = 60.0
 def run_job(cfg: RunConfig, output_dir: Path, variant: str = "", stop: StopSignals | None = None) -> list[dict]:
     """Run the configured episodes and write results.json, results.csv, traces and config.
 
-    results.json is written last and atomically: its presence marks the run as finished. Until
-    then the episodes in flight are checkpointed every cfg.checkpoint_every_s, and a rerun
-    continues from the checkpoint. stop: see `run_episodes` (raises `Interrupted`).
+    results.json is written atomically when the episodes end, before the traces (`write_results`):
+    its presence marks the run as finished. Until then the episodes in flight are checkpointed
+    every cfg.checkpoint_every_s, and a rerun continues from the checkpoint. stop: see `run_episodes` (raises `Interrupted`).
     Progress (cfg.progress) is a bar on a terminal, and a line every PROGRESS_LINE_EVERY_S
     elsewhere, so that a log holds no carriage-return redraws.
     """
-    import pandas as pd
     from tqdm import tqdm
 
     from .checkpoint import CHECKPOINT_NAME
     from .episode import run_episodes
-    from .io import write_json, write_npz, write_text
+    from .io import write_text
 
     specs = episode_specs(cfg)
     write_text(output_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.structured(cfg)))
@@ -90,18 +94,56 @@ def run_job(cfg: RunConfig, output_dir: Path, variant: str = "", stop: StopSigna
                                stop=stop)
     finally:
         bar.close()
-    rows = []
+    rows, traces = [], []
     for result in results:
         rows.append({**result_row(cfg, result.sampler, result.seed, len(results), variant, result.optimizer, result.latency),
                      **result.metrics.as_dict()})
         if cfg.save_trace:
             method = method_of(result.sampler, result.optimizer).replace(" / ", "_")
             name = f"trace_{method}_seed{result.seed}.npz" if len(specs) > 1 else f"trace_seed{result.seed}.npz"
-            write_npz(output_dir / name, result.trace)
-    write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False))
-    write_json(output_dir / "results.json", rows)
-    checkpoint.unlink(missing_ok=True)  # only now: the results are safe
+            traces.append((rows[-1], name, result.trace))
+    write_results(output_dir, rows, traces, checkpoint)
     return rows
+
+
+def write_results(output_dir: Path, rows: list[dict], traces: list[tuple[dict, str, dict]], checkpoint: Path) -> None:
+    """Write a job's rows, then what goes with them: the rows come first, so no finished episode is lost.
+
+    results.json first (from then on the job is finished and its checkpoint goes), then each trace
+    (row, file name, arrays) and results.csv. One that cannot be written is a warning in the rows it
+    belongs to (the row's ``warning`` column; results.csv's in every row), and results.json is
+    written again with it. Raises the OSError of a full disk (`io.is_disk_full`) once the rest is
+    written, so that a sweep stops there (`execute`) instead of running jobs it cannot keep.
+    """
+    import pandas as pd
+
+    from .io import is_disk_full, write_json, write_npz, write_text
+
+    results = output_dir / "results.json"
+    write_json(results, rows)
+    checkpoint.unlink(missing_ok=True)  # only now: the results are safe
+    failed: list[OSError] = []
+
+    def attempt(write, what: str, owners: list[dict]) -> None:
+        try:
+            write()
+        except OSError as err:
+            failed.append(err)
+            for row in owners:
+                row["warning"] = "; ".join(filter(None, [row.get("warning"), f"{what} not written: {err.strerror or err}"]))
+            print(f"mppi-run: warning: {output_dir / what} not written: {err}", file=sys.stderr, flush=True)
+
+    for row, name, arrays in traces:
+        attempt(lambda: write_npz(output_dir / name, arrays), name, [row])
+    attempt(lambda: write_text(output_dir / "results.csv", pd.DataFrame(rows).to_csv(index=False)), "results.csv", rows)
+    if failed:
+        try:
+            write_json(results, rows)
+        except OSError as err:  # the rows stay as first written, without the warning
+            failed.append(err)
+    full = [err for err in failed if is_disk_full(err)]
+    if full:
+        raise full[0]
 
 
 def crash_error(results: Path) -> str | None:
@@ -126,9 +168,13 @@ def _print_rows(rows: list[dict], output_dir: Path) -> None:
     print(f"results written to {output_dir}")
 
 
-def _exit_stopped(signum: int, kept: str, again: str) -> None:
-    """Print what a stopped job keeps and how to continue, in one line; exit 128 + signum (130, 143)."""
+def _exit_stopped(signum: int, kept: str, again: str, stop: StopSignals | None = None) -> None:
+    """Print what a stopped job keeps and how to continue, in one line; hand the signal on to the
+    handler it had before (`StopSignals.pass_on`: submitit's requeue of a warned job), then exit
+    128 + signum (130, 143, 140)."""
     print(f"mppi-run: stopped by {signal.Signals(signum).name}; {kept}; {again}", file=sys.stderr, flush=True)
+    if stop is not None:
+        stop.pass_on()
     sys.exit(128 + signum)
 
 
@@ -140,31 +186,82 @@ def _continue_hint(output_dir: Path, multirun: bool) -> str:
     return f"to continue, run the same command with hydra.run.dir={output_dir}"
 
 
+def _exit_disk_full(output_dir: Path, err: BaseException, multirun: bool) -> None:
+    """One line for a job that met a full disk: the folder, its free space, what is kept; exit 1."""
+    from .checkpoint import CHECKPOINT_NAME
+    from .io import disk_full_line
+
+    results = output_dir / "results.json"
+    if results.exists() and crash_error(results) is None:
+        kept = f"this run's episodes are kept in {results}"
+    elif (output_dir / CHECKPOINT_NAME).exists():
+        kept = f"this run continues from its last checkpoint, {output_dir / CHECKPOINT_NAME}"
+    else:
+        kept = "this run starts again"
+    if multirun:
+        kept += ", the finished runs are kept"
+    again = "run the same command again" + (" to continue (finished runs are skipped)" if multirun else "")
+    print(f"mppi-run: {disk_full_line(output_dir, err)}; {kept}; free some space, then {again}", file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
+def _finished(results: Path) -> bool:
+    return results.exists() and crash_error(results) is None
+
+
 def execute(run: RunConfig, output_dir: Path, multirun: bool, variant: str = "",
             stop: StopSignals | None = None) -> list[dict] | None:
-    """One job of `mppi-run`: skip it if finished (resume), else run it and print its rows.
+    """One job of `mppi-run`: skip it if finished (resume) or claimed, else claim it, run it and print its rows.
 
     A job whose results.json holds only crash rows is not finished: a resume runs it again.
+    The claim (`mppi_torch.claims`, the lock file CLAIM_NAME in the job's folder) keeps several
+    workers of one sweep off each other's jobs: a job another live worker holds is skipped, one
+    whose worker is gone is taken over; it is released when the job ends.
     A crash becomes a recorded failure row; in a multirun the sweep goes on, a single run exits 1.
+    A full disk stops the job and the sweep in one line naming the folder and its free space, exit 1,
+    keeping what was finished (`write_results`) so that the same command continues.
     variant: the job's overrides that no result column records (rows.variant_label).
     stop: a signal it has received stops the job at the end of a control step, saving the
     episodes in flight where checkpoints are on; one line says what is kept and how to continue,
-    and the process exits 130 (SIGINT) or 143 (SIGTERM). A sweep stops there too.
+    and the process exits 130 (SIGINT), 143 (SIGTERM) or 140 (SIGUSR2). A sweep stops there too.
     Returns the rows written, or None when the job was skipped or failed.
     """
-    from .io import write_json
+    from .claims import claim, holder
+    from .io import is_disk_full
 
     if stop is not None and stop.requested:  # between two jobs of a sweep
         _exit_stopped(stop.signum, "the finished runs are kept" if multirun else "nothing was run",
-                      _continue_hint(output_dir, multirun) if multirun else "run the same command again")
+                      _continue_hint(output_dir, multirun) if multirun else "run the same command again", stop)
     results = output_dir / "results.json"
-    if run.resume and results.exists():
-        error = crash_error(results)
-        if error is None:
+    if run.resume and _finished(results):
+        print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
+        return None
+    try:
+        held = claim(output_dir / CLAIM_NAME)
+    except OSError as err:
+        if is_disk_full(err):
+            _exit_disk_full(output_dir, err, multirun)
+        raise
+    if held is None:
+        found = holder(output_dir / CLAIM_NAME)
+        print(f"mppi-run: {output_dir} is being run by {found.describe() if found else 'another worker'}; skipping it")
+        return None
+    try:
+        if run.resume and _finished(results):  # finished by another worker since the look above
             print(f"mppi-run: {output_dir} is finished (results.json exists); skipping it (resume=false reruns it)")
             return None
-        # a crash row records no episode, only an error (a missing driver, a lost GPU): retry it
-        print(f"mppi-run: {output_dir} crashed last time ({error}); running it again")
+        if run.resume and results.exists():
+            # a crash row records no episode, only an error (a missing driver, a lost GPU): retry it
+            print(f"mppi-run: {output_dir} crashed last time ({crash_error(results)}); running it again")
+        return _run_and_report(run, output_dir, multirun, variant, stop)
+    finally:
+        held.release()
+
+
+def _run_and_report(run: RunConfig, output_dir: Path, multirun: bool, variant: str, stop: StopSignals | None) -> list[dict] | None:
+    """`execute`'s run of a claimed job: its rows printed, or its stop, full disk or crash reported."""
+    from .io import is_disk_full, write_json
+
     try:
         rows = run_job(run, output_dir, variant, stop)
     except Interrupted as stopped:
@@ -173,9 +270,16 @@ def execute(run: RunConfig, output_dir: Path, multirun: bool, variant: str = "",
                 f"this run's {stopped.step} control steps are not kept (checkpoint_every_s=0)")
         if multirun:
             kept += ", the finished runs are kept"
-        _exit_stopped(stopped.signum, kept, _continue_hint(output_dir, multirun))
+        _exit_stopped(stopped.signum, kept, _continue_hint(output_dir, multirun), stop)
     except Exception as err:  # a crashed run is a recorded failure; a sweep goes on
-        write_json(output_dir / "results.json", failure_rows(run, err, variant))
+        if is_disk_full(err):
+            _exit_disk_full(output_dir, err, multirun)
+        try:
+            write_json(output_dir / "results.json", failure_rows(run, err, variant))
+        except OSError as written:
+            if is_disk_full(written):
+                _exit_disk_full(output_dir, written, multirun)
+            raise
         print(f"mppi-run: run failed: {type(err).__name__}: {err} (recorded in {output_dir / 'results.json'})", file=sys.stderr)
         if multirun:
             return None
@@ -183,5 +287,5 @@ def execute(run: RunConfig, output_dir: Path, multirun: bool, variant: str = "",
     _print_rows(rows, output_dir)
     if stop is not None and stop.requested:  # the signal came after the last control step
         kept = f"this run had finished, its results are in {output_dir}"
-        _exit_stopped(stop.signum, kept, _continue_hint(output_dir, True) if multirun else "nothing is left to run")
+        _exit_stopped(stop.signum, kept, _continue_hint(output_dir, True) if multirun else "nothing is left to run", stop)
     return rows

@@ -118,6 +118,7 @@ COLUMNS: tuple[Column, ...] = (
                                                       "final_x", "final_z")),
     *(Column(name, "float") for name in ("jerk_rms", "torque_peak", "foot_slip")),
     Column("error", "str", always=True),
+    Column("warning", "str"),  # what of a finished episode was not written (its trace on a full disk), the episode kept
 )
 
 
