@@ -50,6 +50,22 @@ def _hydra_main(cfg: DictConfig) -> None:
         execute(run, Path(run.output_dir or hydra_cfg.runtime.output_dir), hydra_cfg.mode == RunMode.MULTIRUN, variant, STOP)
 
 
+def _folder_of(err: OSError) -> Path:
+    """The folder of the file a failed write was to: the one the error names, else (Hydra writes to
+    an open file, whose errors name none) that of the innermost open file its traceback holds."""
+    import io
+
+    if getattr(err, "filename", None):
+        return Path(err.filename).absolute().parent
+    found, tb = None, err.__traceback__
+    while tb is not None:
+        for value in list(tb.tb_frame.f_locals.values()):
+            if isinstance(value, io.IOBase) and isinstance(getattr(value, "name", None), str):
+                found = value.name
+        tb = tb.tb_next
+    return Path(found).absolute().parent if found else Path.cwd()
+
+
 def _hydra_main_reporting_a_full_disk() -> None:
     """`_hydra_main` under Hydra's error report, except that a full disk met by Hydra's own writes
     (the sweep's multirun.yaml, a job's .hydra/) is one line naming the folder and its free space
@@ -62,9 +78,8 @@ def _hydra_main_reporting_a_full_disk() -> None:
         _hydra_main()
     except Exception as err:
         if is_disk_full(err):
-            failed = getattr(err, "filename", None)
-            folder = Path(failed).parent if failed else Path.cwd()
-            print(f"mppi-run: {disk_full_line(folder, err)}; the finished runs are kept; free some space, then run "
+            folder = _folder_of(err)
+            print(f"mppi-run: {disk_full_line(folder, err)}; what was finished is kept; free some space, then run "
                   "the same command again", file=sys.stderr, flush=True)
             sys.exit(1)
         if asked is not None:

@@ -128,10 +128,13 @@ def write_results(output_dir: Path, rows: list[dict], traces: list[tuple[dict, s
         try:
             write()
         except OSError as err:
+            if err.filename is None:  # a write to an open file names none
+                err.filename = str(output_dir / what)
             failed.append(err)
             for row in owners:
                 row["warning"] = "; ".join(filter(None, [row.get("warning"), f"{what} not written: {err.strerror or err}"]))
-            print(f"mppi-run: warning: {output_dir / what} not written: {err}", file=sys.stderr, flush=True)
+            if not is_disk_full(err):  # a full disk is the one line `execute` prints
+                print(f"mppi-run: warning: {output_dir / what} not written: {err}", file=sys.stderr, flush=True)
 
     for row, name, arrays in traces:
         attempt(lambda: write_npz(output_dir / name, arrays), name, [row])
