@@ -125,3 +125,64 @@ def test_sigterm_stops_every_job_of_a_streams_sweep_and_the_rerun_continues(tmp_
     again = rerun(args, tmp_path)
     assert again.returncode == 0, again.stderr
     assert len(list(sweep.glob("*/results.json"))) == 2 and "continues from its checkpoint" in again.stdout
+
+
+def test_sigusr2_is_a_stop_request_passed_on_to_the_handler_it_had_and_nested_entries_keep_it():
+    seen = []
+    before = signal.signal(signal.SIGUSR2, lambda signum, frame: seen.append(signum))  # a scheduler's handler
+    try:
+        with StopSignals() as stop:
+            with stop:  # entered again (a job's task function inside the app): the handlers stay
+                os.kill(os.getpid(), signal.SIGUSR2)
+                assert stop.requested and stop.signum == signal.SIGUSR2 and not seen
+                os.kill(os.getpid(), signal.SIGTERM)  # the scheduler's SIGTERM after its warning: no forced stop
+                assert stop.forced is None
+            stop.pass_on()
+            assert seen == [signal.SIGUSR2]
+        assert Interrupted(signal.SIGUSR2, 5, None).exit_code == 140
+    finally:
+        signal.signal(signal.SIGUSR2, before)
+
+
+def _submitit_logs(sweep: Path, suffix: str) -> str:
+    return "".join(p.read_text() for p in sorted(sweep.glob(f".submitit/*/*_log.{suffix}")))
+
+
+@pytest.mark.slow
+def test_sigusr2_under_submitit_saves_the_step_it_came_at_and_the_requeued_job_continues_there(tmp_path):
+    """submitit ignores SIGTERM and requeues on SIGUSR2 (SLURM's warning, hydra.launcher.signal_delay_s):
+    the checkpoint then holds the step of the warning, and the requeued job (the local executor
+    requeues it as SLURM would) continues from there, to the row an uninterrupted job writes."""
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="the submitit launcher is in the [cluster] extra")
+    from mppi_torch.claims import holder
+
+    sweep = tmp_path / "sweep"
+    args = ["-m", "hydra/launcher=submitit_local", "seed=0", *SHORT, "checkpoint_every_s=1000", f"hydra.sweep.dir={sweep}",
+            "hydra.sweep.subdir=seed${seed}"]
+    job = sweep / "seed0"
+    proc = start(args, tmp_path)
+    deadline = time.monotonic() + 300
+    while not ((job / "claim.lock").exists() and (job / "config.yaml").exists()) and proc.poll() is None \
+            and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the sweep ended before the signal: " + proc.communicate()[1]
+    worker = holder(job / "claim.lock").pid  # the job's process, which submitit started
+    assert worker != proc.pid
+    os.kill(worker, signal.SIGUSR2)
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err
+
+    stopped = [line for line in _submitit_logs(sweep, "err").splitlines() if line.startswith("mppi-run: stopped by SIGUSR2; ")]
+    assert len(stopped) == 1, _submitit_logs(sweep, "err")
+    step = int(stopped[0].split("(before control step ")[1].split(")")[0])
+    assert step > 0 and f"saved in {job / 'checkpoint.pt'}" in stopped[0]
+    assert f"{job} continues from its checkpoint at control step {step}\n" in _submitit_logs(sweep, "out")
+    (row,) = json.loads((job / "results.json").read_text())
+    assert not (job / "checkpoint.pt").exists() and not (job / "claim.lock").exists()
+
+    whole = tmp_path / "whole"
+    again = rerun(["-m", "seed=0", *SHORT, f"hydra.sweep.dir={whole}", "hydra.sweep.subdir=seed${seed}"], tmp_path)
+    assert again.returncode == 0, again.stderr
+    (expected,) = json.loads((whole / "seed0" / "results.json").read_text())
+    timing = ("ms_per_iter_mean", "ms_per_iter_std")
+    assert {k: v for k, v in row.items() if k not in timing} == {k: v for k, v in expected.items() if k not in timing}
