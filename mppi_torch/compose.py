@@ -10,7 +10,7 @@ from typing import Any, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
-from .config import CONF_DIR, ConfigError, RunConfig, SamplerConfig, check_overrides, validate_run_config
+from .config import CONF_DIR, ConfigError, RobotConfig, RunConfig, SamplerConfig, check_overrides, validate_run_config
 from .rows import DIRNAME_EXCLUDED_KEYS
 
 
@@ -31,10 +31,62 @@ def register_configs() -> None:
 
 
 def to_run_config(cfg: DictConfig) -> RunConfig:
-    """Typed, validated RunConfig from a composed Hydra config (raises ConfigError)."""
+    """Typed, validated RunConfig from a composed Hydra config (raises ConfigError); a user's MJCF
+    robot comes resolved (`resolve_robot`), so the run folder's config.yaml records its whole map."""
     run: RunConfig = OmegaConf.to_object(cfg)
+    run.robot = resolve_robot(run.robot)
     validate_run_config(run)
     return run
+
+
+def _file_name(path: "Path") -> str:
+    """A robot's name from its MJCF file: the stem, or the file's name where the stem names a robot of
+    conf/robot/ (Menagerie's go2.xml is not the built-in Go2, and its rows must not pool with it)."""
+    return path.name if (CONF_DIR / "robot" / f"{path.stem}.yaml").is_file() else path.stem
+
+
+def resolve_robot(robot: RobotConfig) -> RobotConfig:
+    """A robot read from an MJCF file as a run records it: its map's keys checked (an unknown one is
+    refused with the closest valid key, `robots.mjcf.check_map_keys`) and merged in
+    (`config.with_robot_map`); named by the map's ``name``, else by the MJCF file's stem, where it
+    has conf/robot/mjcf.yaml's placeholder name (`_file_name`); its legs as mapped, those left out
+    under their default names; its stand_height read from a standing keyframe
+    where the map gives none (`robots.mjcf.standing_height`). Any other robot as it is."""
+    import dataclasses
+    from pathlib import Path
+
+    from .config import FootConfig, GaitConfig, LegConfig, with_robot_map
+    from .robots.mjcf import MjcfMap, check_map_keys, load_mjcf, standing_height
+    from .robots.robot import MJCF
+
+    if robot.model != MJCF:
+        return robot
+    given: dict = {}
+    if robot.map and Path(robot.map).is_file():
+        try:
+            given = OmegaConf.to_container(OmegaConf.load(robot.map)) or {}
+        except Exception as err:  # YAML's own errors
+            raise ConfigError(f"robot.map={robot.map!r}: {str(err).splitlines()[0]}") from None
+        try:
+            check_map_keys(given, f"robot.map={robot.map!r}", [f.name for f in dataclasses.fields(GaitConfig)])
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
+    if robot.name == MJCF:  # conf/robot/mjcf.yaml's placeholder: the map names the robot, else its file
+        file = robot.path or given.get("path")
+        robot = dataclasses.replace(robot, name=str(given.get("name") or (_file_name(Path(file)) if file else MJCF)))
+    robot = with_robot_map(robot)
+    if not robot.path:
+        return robot  # building it says what is missing
+    try:
+        mapping = MjcfMap.from_config(robot)
+        spec = load_mjcf(Path(robot.path), mapping)  # a leg left out and not in the file is named here
+        height = robot.stand_height if robot.stand_height is not None else standing_height(spec, mapping)[0]
+    except ValueError as err:
+        raise ConfigError(f"robot.{err}") from None
+    legs = {leg: LegConfig(list(m.joints), list(m.actuators) if m.actuators else None,
+                           FootConfig(m.foot.site, m.foot.geom, m.foot.body, list(m.foot.offset) if m.foot.offset else None))
+            for leg, m in mapping.legs.items()}
+    return dataclasses.replace(robot, legs=legs, stand_height=height)
 
 
 def config_groups() -> list[str]:

@@ -69,9 +69,9 @@ COLUMNS: tuple[Column, ...] = (
     Column("num_knots", "int", config_keys=("sampler.num_knots",), always=True),
     _setting("seed", "int", "seed", always=True),
     Column("backend", "str", config_keys=("backend", "backend.name", "backend.device"), identity=True, always=True),
-    # the robot (conf/robot/); rows from before robots were the Go1's. Another robot's file or map
-    # (robot.path, robot.map) is no column: it stays in the variant, so two files never pool
-    Column("robot", "str", DEFAULT_ROBOT, config_keys=("robot", "robot.name"), identity=True),
+    # the robot (conf/robot/); rows from before robots were the Go1's. A user's MJCF robot is named by
+    # its map's name, else its file's stem (compose.resolve_robot), so its file and map are no variant
+    Column("robot", "str", DEFAULT_ROBOT, config_keys=("robot", "robot.name", "robot.path", "robot.map"), identity=True),
     _setting("N", "int", "mppi.num_samples", always=True),
     _setting("H", "int", "mppi.horizon", always=True),
     _setting("lambda", "float", "mppi.temperature", always=True),

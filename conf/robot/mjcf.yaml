@@ -1,10 +1,10 @@
 # A quadruped of one's own from its MJCF file:
-#   mppi-run robot=mjcf robot.path=FILE.xml robot.map=MAP.yaml [robot.name=NAME]
-# MAP.yaml holds these fields (conf/robot/go2.yaml shows them) for the file: `legs` maps each leg
-# (FL, FR, RL, RR) to the file's hip, thigh and calf joints, optionally their actuators, and its
-# foot (a site, a geom, or a body and an offset); `trunk` names the floating base; and it gives what a
-# file cannot say: stand_height, start_keyframe, initial_nominal, gaits, noise_sigma (and
-# servo_gains if the file's actuators are torque motors). Link lengths, limits and gains are read
-# from the file; the solver options come from the task and planner presets.
-name: mjcf
+#   mppi-run robot=mjcf robot.path=FILE.xml robot.map=MAP.yaml
+# MAP.yaml maps the file onto the legs and gives what a file cannot say; every key it may hold is
+# listed, with what each means, in docs/robot-map.md (and mppi_torch/robots/mjcf.py's MAP_KEYS):
+# name, path, legs (per leg: joints, actuators, foot: a site, a geom, or a body and an offset), trunk,
+# servo_gains, stand_height, start_keyframe, initial_nominal, gaits, noise_sigma. An unknown key is
+# refused with the closest valid one. Link lengths, limits and gains are read from the file; the
+# solver options come from the task and planner presets.
+name: mjcf  # a placeholder: the robot is named by the map's name, else by the MJCF file's stem
 model: mjcf

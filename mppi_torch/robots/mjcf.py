@@ -12,10 +12,14 @@ references to them follow), a site ``<leg>_foot`` marks each foot point, the fil
 become position servos (actuator i driving joint i) with the limits and gains the file gives them
 (a torque motor's limit becomes the servo's force limit; its gains come from ``servo_gains``),
 keyframes hold their pose, and the file's solver options give way to the task's and planner's.
+
+`MAP_KEYS` (with `LEG_KEYS`, `FOOT_KEYS`) is the one list of what a map may hold; docs/robot-map.md
+explains each, and `check_map_keys` refuses any other key with the closest valid one.
 """
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,6 +31,63 @@ from mppi_torch.gait import JOINT_KINDS, LEG_NAMES
 from mppi_torch.robots.physics import FOOT_SUFFIX, TRUNK, set_position_servo
 
 _SITE_SIZE = [0.005, 0.005, 0.005]
+
+# --- the map's keys: every one, in one place (docs/robot-map.md says more of each) ----------------
+
+MAP_KEYS: dict[str, str] = {
+    "name": "the robot's name in the rows' robot column, the method label and the run folder (default: the MJCF file's stem)",
+    "path": "the MJCF file, relative to the map's folder (or robot.path=FILE.xml on the command line)",
+    "legs": "FL, FR, RL, RR -> {joints, actuators, foot}; a leg left out is looked for under the default names",
+    "trunk": "the floating base body (default: the body of the file's one free joint)",
+    "servo_gains": "[kp, kv] of the servos, needed when the file's actuators are torque motors",
+    "stand_height": "m, the foot centre below the hip (abduction) joint while standing (default: from a standing keyframe)",
+    "start_keyframe": "the file's keyframe an episode starts from (a crouch)",
+    "initial_nominal": "one leg's hip, thigh, calf (rad; the hip mirrored on the right legs) or 12 values: the first nominal",
+    "gaits": "gait name -> {period_s, duty_factor, swing_height, step_velocity, pair_phase_offset, stand_height}",
+    "noise_sigma": "gait name -> the knot noise (rad) of hip, thigh, calf (or 12 values)",
+}
+LEG_KEYS: dict[str, str] = {
+    "joints": "[hip (abduction), thigh, calf]: the file's hinge joints",
+    "actuators": "[hip, thigh, calf]: the file's actuators driving them (default: the one actuator on each joint)",
+    "foot": "one of {site}, {geom} or {body, offset}: where the foot is",
+}
+FOOT_KEYS: dict[str, str] = {
+    "site": "a site at the foot centre",
+    "geom": "the foot's collision geom (its centre is the foot point)",
+    "body": "the body the foot is on (with offset)",
+    "offset": "[x, y, z] m: the foot centre in the body's frame (with body)",
+}
+# the keyframes a standing height is read from when the map gives none (Menagerie's quadrupeds stand in 'home')
+STANDING_KEYFRAMES = ("stand", "standing", "home")
+
+
+def _unknown_key(where: str, key: Any, valid: Any) -> ValueError:
+    close = difflib.get_close_matches(str(key), list(valid), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return ValueError(f"{where} has an unknown key {key!r}{hint}; the keys are {list(valid)}")
+
+
+def check_map_keys(data: Any, where: str, gait_keys: Any = ()) -> None:
+    """Refuse a key a map may not hold (ValueError, one line with the closest valid key): the map's
+    own (`MAP_KEYS`), a leg's (`LEG_KEYS`), a foot's (`FOOT_KEYS`), a gait's (`gait_keys`, the
+    gait schema's fields). `where` names the map in the message."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where} must hold a mapping of the keys {list(MAP_KEYS)}, got {type(data).__name__}")
+    for key in data:
+        if key not in MAP_KEYS:
+            raise _unknown_key(where, key, MAP_KEYS)
+    for leg, given in (data.get("legs") or {}).items():
+        for key in given or {}:
+            if key not in LEG_KEYS:
+                raise _unknown_key(f"{where} legs.{leg}", key, LEG_KEYS)
+        for key in (given or {}).get("foot") or {}:
+            if key not in FOOT_KEYS:
+                raise _unknown_key(f"{where} legs.{leg}.foot", key, FOOT_KEYS)
+    if gait_keys:
+        for gait, given in (data.get("gaits") or {}).items():
+            for key in given or {}:
+                if key not in gait_keys:
+                    raise _unknown_key(f"{where} gaits.{gait}", key, gait_keys)
 
 
 @dataclass(frozen=True)
@@ -44,6 +105,7 @@ class LegMap:
     joints: tuple[str, str, str]  # hip (abduction), thigh, calf
     actuators: tuple[str, str, str] | None  # None: the actuator driving each joint
     foot: FootMap
+    defaulted: bool = False  # left out of the map: the default names, which the file may not have
 
 
 @dataclass(frozen=True)
@@ -67,7 +129,7 @@ class MjcfMap:
         for leg in LEG_NAMES:
             if leg not in given:
                 legs[leg] = LegMap(tuple(f"{leg}_{kind}_joint" for kind in JOINT_KINDS), None,
-                                   FootMap(site=f"{leg}{FOOT_SUFFIX}"))
+                                   FootMap(site=f"{leg}{FOOT_SUFFIX}"), defaulted=True)
                 continue
             g = given[leg]
             joints = tuple(g.joints)
@@ -183,6 +245,17 @@ def _joint(spec: mujoco.MjSpec, leg: str, name: str) -> mujoco.MjsJoint:
     return joint
 
 
+def _check_default_names(spec: mujoco.MjSpec, leg: str, m: LegMap) -> None:
+    """A leg the map leaves out must be in the file under the default names; else name it as missing."""
+    missing = [f"joint {name!r}" for name in m.joints if spec.joint(name) is None]
+    if spec.site(m.foot.site) is None:
+        missing.append(f"site {m.foot.site!r}")
+    if missing:
+        raise ValueError(f"legs.{leg} is missing: the map leaves leg {leg} out, and the MJCF has no {', '.join(missing)} "
+                         f"(the default names tried: joints {list(m.joints)}, foot site {m.foot.site!r}); map it as "
+                         f"legs.{leg}: {{joints: [hip, thigh, calf], foot: {{site: ...}} or {{geom: ...}} or {{body: ..., offset: [x, y, z]}}}}")
+
+
 def _servo(model: mujoco.MjModel, actuator: int, joint: int, gains: tuple[float, float] | None, where: str) -> tuple:
     """(kp, kv, ctrlrange, forcerange) of the servo replacing compiled `actuator` on `joint`."""
     name = model.actuator(actuator).name or f"#{actuator}"
@@ -283,6 +356,8 @@ def load_mjcf(path: Path, mapping: MjcfMap) -> mujoco.MjSpec:
     spec = _read_spec(path)
     trunk = _trunk(spec, mapping)
     for leg, m in mapping.legs.items():
+        if m.defaulted:
+            _check_default_names(spec, leg, m)
         for name in m.joints:
             _joint(spec, leg, name)
     mapped = {name for m in mapping.legs.values() for name in m.joints}
@@ -318,3 +393,26 @@ def load_mjcf(path: Path, mapping: MjcfMap) -> mujoco.MjSpec:
         elif site.parent.name != body.name or not np.allclose(model.site(site.name).pos, point):
             raise ValueError(f"the MJCF has a site {site.name!r} away from leg {leg}'s foot; rename it in the file")
     return spec
+
+
+def standing_height(spec: mujoco.MjSpec, mapping: MjcfMap) -> tuple[float, str]:
+    """(stand_height, keyframe): the foot centre below the hip (abduction) joint, m, averaged over the
+    legs, in the file's first standing keyframe (`STANDING_KEYFRAMES`), for a map that gives none.
+
+    spec: as `load_mjcf` returns it (the feet marked by their ``<leg>_foot`` sites).
+    Raises:
+        ValueError: the file has no standing keyframe, naming the ones it has.
+    """
+    model = spec.compile()
+    names = [model.key(i).name for i in range(model.nkey)]
+    standing = [name for name in STANDING_KEYFRAMES if name in names]
+    if not standing:
+        raise ValueError(f"stand_height is missing, and the MJCF has no standing keyframe to read it from "
+                         f"(named one of {list(STANDING_KEYFRAMES)}; it has {[n for n in names if n]}): give stand_height (m, the foot "
+                         "centre below the hip abduction joint while standing) in the map")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(standing[0]).id)
+    mujoco.mj_kinematics(model, data)
+    drops = [data.xanchor[model.joint(m.joints[0]).id][2] - data.site_xpos[model.site(f"{leg}{FOOT_SUFFIX}").id][2]
+             for leg, m in mapping.legs.items()]
+    return round(float(np.mean(drops)), 4), standing[0]
