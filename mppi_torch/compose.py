@@ -47,7 +47,7 @@ def _file_name(path: "Path") -> str:
 
 def resolve_robot(robot: RobotConfig) -> RobotConfig:
     """A robot read from an MJCF file as a run records it: its map's keys checked (an unknown one is
-    refused with the closest valid key, `robots.mjcf.check_map_keys`) and merged in
+    refused with the closest valid key, `robots.map_keys.check_map_keys`) and merged in
     (`config.with_robot_map`); named by the map's ``name``, else by the MJCF file's stem, where it
     has conf/robot/mjcf.yaml's placeholder name (`_file_name`); its legs as mapped, those left out
     under their default names; its stand_height read from a standing keyframe
@@ -56,7 +56,8 @@ def resolve_robot(robot: RobotConfig) -> RobotConfig:
     from pathlib import Path
 
     from .config import FootConfig, GaitConfig, LegConfig, with_robot_map
-    from .robots.mjcf import MjcfMap, check_map_keys, load_mjcf, standing_height
+    from .robots.map_keys import check_map_keys
+    from .robots.mjcf import MjcfMap, load_mjcf, standing_height
     from .robots.robot import MJCF
 
     if robot.model != MJCF:

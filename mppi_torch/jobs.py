@@ -55,7 +55,8 @@ def run_job(cfg: RunConfig, output_dir: Path, variant: str = "", stop: StopSigna
 
     results.json is written atomically when the episodes end, before the traces (`write_results`):
     its presence marks the run as finished. Until then the episodes in flight are checkpointed
-    every cfg.checkpoint_every_s, and a rerun continues from the checkpoint. stop: see `run_episodes` (raises `Interrupted`).
+    every cfg.checkpoint_every_s, and a rerun continues from the checkpoint.
+    stop: see `run_episodes` (raises `Interrupted`).
     Progress (cfg.progress) is a bar on a terminal, and a line every PROGRESS_LINE_EVERY_S
     elsewhere, so that a log holds no carriage-return redraws.
     """
@@ -195,7 +196,7 @@ def _exit_disk_full(output_dir: Path, err: BaseException, multirun: bool) -> Non
     from .io import disk_full_line
 
     results = output_dir / "results.json"
-    if results.exists() and crash_error(results) is None:
+    if _finished(results):
         kept = f"this run's episodes are kept in {results}"
     elif (output_dir / CHECKPOINT_NAME).exists():
         kept = f"this run continues from its last checkpoint, {output_dir / CHECKPOINT_NAME}"

@@ -18,7 +18,7 @@ import yaml
 from mppi_torch.compose import compose_config
 from mppi_torch.config import ConfigError, build_robot
 from mppi_torch.robots import go2
-from mppi_torch.robots.mjcf import FOOT_KEYS, LEG_KEYS, MAP_KEYS
+from mppi_torch.robots.map_keys import FOOT_KEYS, LEG_KEYS, MAP_KEYS
 from mppi_torch.rows import variant_label
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "robot-map.md"
