@@ -94,8 +94,8 @@ class StreamsLauncher(Launcher):
             _save_config(job.config.hydra.overrides.task, "overrides.yaml", hydra_dir)
         try:
             with own_stream(job.run.backend.device):
-                # the process's SIGINT / SIGTERM: every job thread stops at its next control step, saving
-                # its episodes where checkpoints are on, and the first to stop exits the sweep (130 / 143)
+                # the process's SIGINT / SIGTERM / SIGUSR2: every job thread stops at its next control step, saving
+                # its episodes where checkpoints are on, and the first to stop exits the sweep (130 / 143 / 140)
                 ret.return_value = execute(job.run, job.output_dir, multirun=True, stop=STOP)
             ret.status = JobStatus.COMPLETED
         except Exception as err:  # execute records run failures itself; this is a bug in the launch

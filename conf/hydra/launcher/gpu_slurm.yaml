@@ -14,3 +14,7 @@ timeout_min: 120
 array_parallelism: 16
 setup:
   - "export PYTHONUNBUFFERED=1"
+# SLURM's warning, SIGUSR2, this many seconds before the time limit: the job saves its episodes in
+# flight at the end of that control step and submitit requeues it, to continue from there
+# (mppi_torch.interrupts; submitit takes a SIGUSR2 before the time limit for a pre-emption)
+signal_delay_s: 120
