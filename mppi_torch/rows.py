@@ -117,9 +117,9 @@ COLUMNS: tuple[Column, ...] = (
     _setting("seed", "int", "seed", always=True, read=lambda r: r.seed),
     Column("backend", "str", config_keys=("backend", "backend.name", "backend.device"), identity=True, always=True,
            read=lambda r: r.cfg.backend.name),
-    # the robot (conf/robot/); rows from before robots were the Go1's. Another robot's file or map
-    # (robot.path, robot.map) is no column: it stays in the variant, so two files never pool
-    Column("robot", "str", DEFAULT_ROBOT, config_keys=("robot", "robot.name"), identity=True,
+    # the robot (conf/robot/); rows from before robots were the Go1's. A user's MJCF robot is named by
+    # its map's name, else its file's stem (compose.resolve_robot), so its file and map are no variant
+    Column("robot", "str", DEFAULT_ROBOT, config_keys=("robot", "robot.name", "robot.path", "robot.map"), identity=True,
            read=lambda r: r.cfg.robot.name),
     _setting("N", "int", "mppi.num_samples", always=True),
     _setting("H", "int", "mppi.horizon", always=True),
@@ -179,6 +179,7 @@ COLUMNS: tuple[Column, ...] = (
                                                       "final_x", "final_z")),
     *(Column(name, "float") for name in ("jerk_rms", "torque_peak", "foot_slip")),
     Column("error", "str", always=True),
+    Column("warning", "str"),  # what of a finished episode was not written (its trace on a full disk), the episode kept
 )
 
 

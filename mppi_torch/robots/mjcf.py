@@ -12,6 +12,9 @@ references to them follow), a site ``<leg>_foot`` marks each foot point, the fil
 become position servos (actuator i driving joint i) with the limits and gains the file gives them
 (a torque motor's limit becomes the servo's force limit; its gains come from ``servo_gains``),
 keyframes hold their pose, and the file's solver options give way to the task's and planner's.
+
+What a map may hold is listed once, in :mod:`mppi_torch.robots.map_keys` (docs/robot-map.md explains
+each key); a robot left without a stand_height reads it from a standing keyframe (`standing_height`).
 """
 
 from __future__ import annotations
@@ -24,9 +27,13 @@ import mujoco
 import numpy as np
 
 from mppi_torch.gait import JOINT_KINDS, LEG_NAMES
+from mppi_torch.robots.map_keys import FOOT_KEYS, LEG_KEYS, MAP_KEYS, check_map_keys  # noqa: F401 (the map's keys)
 from mppi_torch.robots.physics import FOOT_SUFFIX, TRUNK, set_position_servo
 
 _SITE_SIZE = [0.005, 0.005, 0.005]
+
+# the keyframes a standing height is read from when the map gives none (Menagerie's quadrupeds stand in 'home')
+STANDING_KEYFRAMES = ("stand", "standing", "home")
 
 
 @dataclass(frozen=True)
@@ -44,6 +51,7 @@ class LegMap:
     joints: tuple[str, str, str]  # hip (abduction), thigh, calf
     actuators: tuple[str, str, str] | None  # None: the actuator driving each joint
     foot: FootMap
+    defaulted: bool = False  # left out of the map: the default names, which the file may not have
 
 
 @dataclass(frozen=True)
@@ -67,7 +75,7 @@ class MjcfMap:
         for leg in LEG_NAMES:
             if leg not in given:
                 legs[leg] = LegMap(tuple(f"{leg}_{kind}_joint" for kind in JOINT_KINDS), None,
-                                   FootMap(site=f"{leg}{FOOT_SUFFIX}"))
+                                   FootMap(site=f"{leg}{FOOT_SUFFIX}"), defaulted=True)
                 continue
             g = given[leg]
             joints = tuple(g.joints)
@@ -183,6 +191,17 @@ def _joint(spec: mujoco.MjSpec, leg: str, name: str) -> mujoco.MjsJoint:
     return joint
 
 
+def _check_default_names(spec: mujoco.MjSpec, leg: str, m: LegMap) -> None:
+    """A leg the map leaves out must be in the file under the default names; else name it as missing."""
+    missing = [f"joint {name!r}" for name in m.joints if spec.joint(name) is None]
+    if spec.site(m.foot.site) is None:
+        missing.append(f"site {m.foot.site!r}")
+    if missing:
+        raise ValueError(f"legs.{leg} is missing: the map leaves leg {leg} out, and the MJCF has no {', '.join(missing)} "
+                         f"(the default names tried: joints {list(m.joints)}, foot site {m.foot.site!r}); map it as "
+                         f"legs.{leg}: {{joints: [hip, thigh, calf], foot: {{site: ...}} or {{geom: ...}} or {{body: ..., offset: [x, y, z]}}}}")
+
+
 def _servo(model: mujoco.MjModel, actuator: int, joint: int, gains: tuple[float, float] | None, where: str) -> tuple:
     """(kp, kv, ctrlrange, forcerange) of the servo replacing compiled `actuator` on `joint`."""
     name = model.actuator(actuator).name or f"#{actuator}"
@@ -283,6 +302,8 @@ def load_mjcf(path: Path, mapping: MjcfMap) -> mujoco.MjSpec:
     spec = _read_spec(path)
     trunk = _trunk(spec, mapping)
     for leg, m in mapping.legs.items():
+        if m.defaulted:
+            _check_default_names(spec, leg, m)
         for name in m.joints:
             _joint(spec, leg, name)
     mapped = {name for m in mapping.legs.values() for name in m.joints}
@@ -318,3 +339,26 @@ def load_mjcf(path: Path, mapping: MjcfMap) -> mujoco.MjSpec:
         elif site.parent.name != body.name or not np.allclose(model.site(site.name).pos, point):
             raise ValueError(f"the MJCF has a site {site.name!r} away from leg {leg}'s foot; rename it in the file")
     return spec
+
+
+def standing_height(spec: mujoco.MjSpec, mapping: MjcfMap) -> tuple[float, str]:
+    """(stand_height, keyframe): the foot centre below the hip (abduction) joint, m, averaged over the
+    legs, in the file's first standing keyframe (`STANDING_KEYFRAMES`), for a map that gives none.
+
+    spec: as `load_mjcf` returns it (the feet marked by their ``<leg>_foot`` sites).
+    Raises:
+        ValueError: the file has no standing keyframe, naming the ones it has.
+    """
+    model = spec.compile()
+    names = [model.key(i).name for i in range(model.nkey)]
+    standing = [name for name in STANDING_KEYFRAMES if name in names]
+    if not standing:
+        raise ValueError(f"stand_height is missing, and the MJCF has no standing keyframe to read it from "
+                         f"(named one of {list(STANDING_KEYFRAMES)}; it has {[n for n in names if n]}): give stand_height (m, the foot "
+                         "centre below the hip abduction joint while standing) in the map")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(standing[0]).id)
+    mujoco.mj_kinematics(model, data)
+    drops = [data.xanchor[model.joint(m.joints[0]).id][2] - data.site_xpos[model.site(f"{leg}{FOOT_SUFFIX}").id][2]
+             for leg, m in mapping.legs.items()]
+    return round(float(np.mean(drops)), 4), standing[0]
