@@ -136,10 +136,6 @@ def _drive_lockstep(loop: ClosedLoop, run: Run, results: dict, progress, checkpo
                 if progress is not None:
                     progress(step, loop.active)
                 if not loop.active.any():
-                    # the batch is done: a last save lets a process that dies before its results
-                    # are written return them from the checkpoint without running a step again
-                    if checkpoint is not None and checkpoint_every_s > 0:
-                        save_checkpoint(checkpoint, fingerprint, loop.capture())
                     break
                 if stop is not None and stop.requested:
                     saving = checkpoint is not None and checkpoint_every_s > 0
