@@ -18,7 +18,10 @@ and tail included, the first control step -- kernel loading and graph capture --
 from __future__ import annotations
 
 import argparse
+import cProfile
+import io
 import json
+import pstats
 import tempfile
 import time
 from pathlib import Path
@@ -43,6 +46,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5, help="raw-engine timing repeats")
     parser.add_argument("--override", action="append", default=[], help="more config overrides (repeatable)")
     parser.add_argument("--out", default=None, help="also write the JSON here")
+    parser.add_argument("--profile", default=None, help="write cProfile's top functions (by own time) here")
     args = parser.parse_args()
 
     cfg = compose_config([f"task={args.task}", f"backend={args.backend}", "+batch=paper_methods",
@@ -65,10 +69,19 @@ def main() -> None:
             stats.steps = stats.slot_steps = stats.busy_slot_steps = stats.planned_slot_steps = 0
 
     start = time.perf_counter()
+    profiler = cProfile.Profile() if args.profile else None
     with tempfile.TemporaryDirectory() as folder:
+        if profiler is not None:
+            profiler.enable()
         run_pool(cfg, specs, Path(folder), lambda index, result: None, slots=args.slots, stats=stats,
                  progress=progress, before_close=time_raw)
+        if profiler is not None:
+            profiler.disable()
     total_s = time.perf_counter() - start
+    if profiler is not None:
+        text = io.StringIO()
+        pstats.Stats(profiler, stream=text).sort_stats("tottime").print_stats(40)
+        Path(args.profile).write_text(text.getvalue())
     physics = stats.planned_slot_steps * args.samples * args.horizon
     sustained = physics / stats.wall_s if stats.wall_s else 0.0
     device = torch.cuda.get_device_name() if args.backend == "warp" and torch.cuda.is_available() else "cpu"
