@@ -356,9 +356,11 @@ class ClosedLoop:
         return Latency(latency.model, int(np.median(steps)) if steps else 0, float(ms.mean()) if ms.size else 0.0,
                        latency.source)
 
-    def finish(self, slots: Sequence[int]) -> list[EpisodeResult]:
+    def finish(self, slots: Sequence[int], smoothness: bool = True) -> list[EpisodeResult]:
         """The results of the ended episodes in ``slots`` (metrics, smoothness from a contact replay
-        on the plant model, trace), and the slots freed."""
+        on the plant model, trace), and the slots freed. smoothness=False leaves the replay to
+        `complete`, which needs nothing of the loop but its plant's host model (an episode pool runs
+        it beside the next control step)."""
         results = []
         tracker = self.tracker
         for slot in slots:
@@ -373,14 +375,20 @@ class ClosedLoop:
                 steady(ep_trace["iter_ms"][ep_trace["planned"]], ep_trace["timing_warmup"][ep_trace["planned"]]),
                 ep_trace["ctrl"], ep_trace["actuator_force"], ep_trace["qpos"],
             )
-            metrics = dataclasses.replace(metrics, **smoothness_metrics(ep_trace, self.plant.model, self.run.cfg.task.control_period))
             spec = self.specs[slot]
-            results.append(EpisodeResult(seed=spec.seed, sampler=spec.sampler, metrics=metrics, trace=ep_trace,
-                                         optimizer=spec.optimizer, latency=self.latency_summary(ep_trace)))
+            result = EpisodeResult(seed=spec.seed, sampler=spec.sampler, metrics=metrics, trace=ep_trace,
+                                   optimizer=spec.optimizer, latency=self.latency_summary(ep_trace))
+            results.append(self.complete(result) if smoothness else result)
         self._drop(slots)
         for slot in slots:
             self.episode[slot], self.specs[slot], self.ended[slot] = FREE, None, False
         return results
+
+    def complete(self, result: EpisodeResult) -> EpisodeResult:
+        """The result with its smoothness metrics (jerk, torque peak, foot slip from a contact replay
+        of its trace on the plant's host model); reads nothing else of the loop."""
+        smooth = smoothness_metrics(result.trace, self.plant.model, self.run.cfg.task.control_period)
+        return dataclasses.replace(result, metrics=dataclasses.replace(result.metrics, **smooth))
 
     # ------------------------------------------------------------------ checkpoints
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -144,6 +145,19 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
     def save() -> None:
         save_checkpoint(checkpoint, fingerprint, {**loop.capture(), "queue": queue, "queue_position": position})
 
+    # an ended episode's contact replay (host MuJoCo, per step of the episode) runs in a thread while
+    # the next control step waits for the GPU; its row is on disk by the end of that step
+    replays = ThreadPoolExecutor(max_workers=2, thread_name_prefix="mppi-pool-rows")
+    in_replay: list[Future] = []
+
+    def rows_due() -> None:
+        for future in in_replay:
+            future.result()  # re-raises a row that could not be written
+        in_replay.clear()
+
+    def replay_and_write(index: int, result: EpisodeResult) -> None:
+        on_episode(index, loop.complete(result))
+
     eager_warp = cfg.backend.name == "warp" and not loop.backend.use_graph
     previous_threads = set_torch_threads(torch_threads_for(cfg.backend.name, cfg.backend.torch_threads))
     last_save = time.monotonic()
@@ -171,8 +185,9 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
                 planned = loop.can_start()  # a plan starts at this step
                 ended = [int(s) for s in loop.step()]
                 indices = [int(loop.episode[s]) for s in ended]
-                for index, result in zip(indices, loop.finish(ended)):
-                    on_episode(index, result)
+                rows_due()  # the episodes that ended a step ago
+                for index, result in zip(indices, loop.finish(ended, smoothness=False)):
+                    in_replay.append(replays.submit(replay_and_write, index, result))
                     done[index] = None
                     stats.episodes += 1
             stats.wall_s += time.perf_counter() - tick
@@ -184,20 +199,25 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
             if progress is not None:
                 progress(step, loop.active)
             if stop is not None and stop.requested:
+                rows_due()
                 saving = checkpoint is not None and checkpoint_every_s > 0
                 if saving:
                     save()
                 raise Interrupted(stop.signum, step + 1, Path(checkpoint) if saving else None)
             if budget > 0 and time.monotonic() - started_at >= budget:
+                rows_due()
                 if checkpoint is not None:
                     save()
                 raise WallBudgetSpent(budget, step + 1, checkpoint, len(done), len(specs))
             if checkpoint is not None and checkpoint_every_s > 0 and time.monotonic() - last_save >= checkpoint_every_s:
+                rows_due()  # a checkpoint holds no ended episode: its row must be on disk first
                 save()
                 last_save = time.monotonic()
+        rows_due()
         if before_close is not None:
             before_close(loop)
     finally:
+        replays.shutdown(wait=True)
         set_torch_threads(previous_threads)
         with CUDA_SECTIONS.exclusive():
             loop.close()

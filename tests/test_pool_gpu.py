@@ -12,8 +12,8 @@ pytestmark = [
 
 def test_pooled_gpu_episodes_stay_as_close_to_the_lockstep_batch_as_two_lockstep_runs(tmp_path):
     """On the GPU no two runs agree bit for bit (float atomics), so a pooled episode is held against
-    the lockstep batch's as closely as the lockstep batch is against itself: over the first control
-    steps (before the closed loop's chaos grows the float32 differences) both distances are small."""
+    the lockstep batch's as the lockstep batch is against itself: over the first control steps the
+    two distances are of one size (the closed loop amplifies float32 differences from the start)."""
     from mppi_torch.assembly import EpisodeSpec
     from mppi_torch.compose import compose_config
     from mppi_torch.episode import run_episodes
@@ -29,4 +29,5 @@ def test_pooled_gpu_episodes_stay_as_close_to_the_lockstep_batch_as_two_lockstep
     pool = max(np.abs(pooled[i].trace["qpos"][:steps] - lockstep[i].trace["qpos"][:steps]).max() for i in range(len(specs)))
     assert sorted(pooled) == list(range(len(specs)))
     assert all(np.isfinite(r.trace["qpos"]).all() for r in pooled.values())
-    assert pool < 1e-3 and rerun < 1e-3, (pool, rerun)
+    # measured on an H100: 0.033 rad pooled against 0.030 between two lockstep runs (10 steps, 10 episodes)
+    assert pool < 10 * max(rerun, 1e-4), (pool, rerun)
