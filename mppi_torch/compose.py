@@ -12,6 +12,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from .config import CONF_DIR, ConfigError, RunConfig, SamplerConfig, check_overrides, validate_run_config
 from .rows import DIRNAME_EXCLUDED_KEYS
+from .type_errors import type_error_line
 
 
 def register_configs() -> None:
@@ -53,7 +54,14 @@ def compose_config(overrides: Sequence[str] = ()) -> RunConfig:
     register_configs()
     check_overrides(overrides, config_groups())
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        return to_run_config(compose(config_name="config", overrides=list(overrides)))
+        try:
+            composed = compose(config_name="config", overrides=list(overrides))
+        except Exception as err:  # Hydra's own errors; a type error of the schema is said in one line
+            line = type_error_line(err)
+            if line is None:
+                raise
+            raise ConfigError(line) from None
+        return to_run_config(composed)
 
 
 def sampler_config(name: str, **values: Any) -> SamplerConfig:

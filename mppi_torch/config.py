@@ -540,6 +540,12 @@ def _check_optimizer(key: str, o: Any, mppi: Any) -> None:
 
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types. Raises ConfigError naming the bad value and valid choices."""
+    from .checks import check_values
+
+    try:  # first: no check below computes with a NaN or an inf
+        check_values(cfg, with_robot_map(cfg.robot))
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     m = cfg.mppi
     try:

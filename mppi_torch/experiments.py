@@ -19,6 +19,7 @@ from omegaconf import OmegaConf
 from .compose import CONF_DIR, config_groups, register_configs, to_run_config
 from .config import ConfigError, check_device_present
 from .rows import DIRNAME_EXCLUDED_KEYS
+from .type_errors import type_error_line
 
 if TYPE_CHECKING:
     from .config import RunConfig
@@ -194,7 +195,7 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
                     del cfg["hydra"]
                 yield job, to_run_config(cfg), run_dir
             except (ConfigError, HydraException, OmegaConfBaseException, ValueError) as err:
-                yield job, err if isinstance(err, ConfigError) else ConfigError(_one_line(err)), None
+                yield job, err if isinstance(err, ConfigError) else ConfigError(type_error_line(err) or _one_line(err)), None
 
 
 def check_sweep_configs(overrides: Sequence[str], devices_present: bool = False) -> int:

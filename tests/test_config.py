@@ -41,7 +41,7 @@ def test_defaults_are_the_papers_settings():
         ("sampler.num_knots=41", r"K=41 must satisfy 2 <= K <= H=40"),
         ("mppi.num_samples=0", r"mppi.num_samples N=0 must be an integer >= 1"),
         ("mppi.temperature=0", r"temperature lambda=0.0 must be a finite number > 0"),
-        ("mppi.temperature=inf", r"temperature lambda=inf must be a finite number > 0"),
+        ("mppi.temperature=inf", r"mppi.temperature=inf must be a finite number"),
         ("task.noise_sigma.walk_fast=[-0.1,0.1,0.1]", r"sigma must be >= 0"),
         ("mppi.weighting=boltzmann", r"valid: \['softmax', 'minmax'\]"),
         ("task.plant_model.cone=round", r"valid: \['pyramidal', 'elliptic'\]"),
@@ -129,7 +129,7 @@ def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
     [
         # Hydra's own errors, in the one-line form of ours
         (["task=nope"], "In 'config': Could not find 'task/nope' Available options in 'task': big_box stairs walk_straight"),
-        (["seed=abc"], "Value 'abc' of type 'str' could not be converted to Integer full_key: seed"),
+        (["seed=abc"], "seed='abc' must be an integer, e.g. seed=0"),
         (["mppi.num_samples=0"], "mppi.num_samples N=0 must be an integer >= 1"),
         (["seed=0,1"], "seed=0,1 sweeps several values: run a sweep with -m"),
     ],

@@ -203,11 +203,9 @@ def test_bad_box_values_are_one_line_errors(override: str, message: str) -> None
 
 
 def test_a_wrongly_typed_or_unknown_terrain_key_is_refused() -> None:
-    from hydra.errors import ConfigCompositionException
-
     with pytest.raises(ConfigError, match=r"unknown key 'task\.terrain\.risers'.*did you mean 'task\.terrain\.num_risers'"):
         compose_config(["task=stairs", "task.terrain.risers=6"])
-    with pytest.raises(ConfigCompositionException):
+    with pytest.raises(ConfigError, match=r"task\.terrain\.num_risers='six' must be an integer or null, e.g. task\.terrain\.num_risers=1"):
         compose_config(["task=stairs", "task.terrain.num_risers=six"])
 
 
