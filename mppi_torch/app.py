@@ -18,6 +18,7 @@ from omegaconf import DictConfig
 from .compose import CONF_DIR, config_groups, register_configs, to_run_config
 from .config import ConfigError, RunConfig, check_device_present, check_overrides
 from .interrupts import STOP
+from .memory import check_run_memory
 
 
 def run_config_or_exit(cfg: DictConfig) -> RunConfig:
@@ -25,6 +26,7 @@ def run_config_or_exit(cfg: DictConfig) -> RunConfig:
     try:
         run = to_run_config(cfg)
         check_device_present(run.backend.device)
+        check_run_memory(run)
         return run
     except ConfigError as err:
         print(f"mppi-run: invalid configuration: {err}", file=sys.stderr)

@@ -47,7 +47,7 @@ class Range:
 
     def text(self) -> str:
         """The range as messages say it: '>= 0', '> 0', 'in (0, 90]'."""
-        low, high = (str(b) if isinstance(b, int) else f"{b:g}" for b in (self.low, self.high))
+        low, high = (str(b) if b is None or isinstance(b, int) else f"{b:g}" for b in (self.low, self.high))
         if self.high is None:
             bound = "" if self.low is None else f"{'>' if self.low_open else '>='} {low}"
         elif self.low is None:

@@ -22,6 +22,7 @@ from .checkpoint import generator_states, job_fingerprint, load_checkpoint, save
 from .config import MPPIConfig, OptimizerConfig, RunConfig, SamplerConfig, build_robot, check_device_present
 from .controller import SamplingController
 from .interrupts import Interrupted, StopSignals
+from .memory import check_run_memory
 from .metrics import EpisodeMetrics, episode_metrics, smoothness_metrics
 from .optimizers import build_optimizer
 from .realtime import Latency, RealtimeLoop, resolve_latency
@@ -425,6 +426,7 @@ def run_episodes(
     checkpoint_every_s > 0) at the end of the control step and `Interrupted` is raised.
     """
     check_device_present(cfg.backend.device)
+    check_run_memory(cfg, batch_size=len(episodes))  # before an allocation the machine cannot hold
     job_cfg = cfg  # the job as given names its checkpoint
     cfg, robot = on_robot(cfg)
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]

@@ -18,6 +18,7 @@ from omegaconf import OmegaConf
 
 from .compose import CONF_DIR, config_groups, register_configs, to_run_config
 from .config import ConfigError, check_device_present
+from .memory import check_run_memory
 from .rows import DIRNAME_EXCLUDED_KEYS
 from .type_errors import type_error_line
 
@@ -237,11 +238,13 @@ def _valid_sweep_jobs(overrides: Sequence[str], devices_present: bool) -> list[t
 
 
 def _device_error(result: "RunConfig | ConfigError") -> ConfigError | None:
-    """The ConfigError of a valid job whose backend.device is not on this machine, else None."""
+    """The ConfigError of a valid job whose backend.device is not on this machine, or whose buffers
+    are more than its memory (`mppi_torch.memory`), else None."""
     if isinstance(result, ConfigError):
         return None
     try:
         check_device_present(result.backend.device)
+        check_run_memory(result)
     except ConfigError as err:
         return err
     return None
