@@ -8,7 +8,8 @@ open ``params`` of a sampler, an optimizer or a terrain kind) -- and refuses, na
   ``dataclasses.field(metadata={"finite": False})`` and says in its comment what inf or NaN means
   there (no field does today: 0 or null is how a setting says "off" or "the default");
 - a number outside its field's range in `RANGES` (a tilt in (0, 90] degrees, a probability in
-  [0, 1], a count >= 1), in one line with the key, the value and the range.
+  [0, 1], a count >= 1), in one line with the key, the value and the range; an integer that does
+  not fit an int64; a list of another length than `LENGTHS` gives its field.
 
 Finiteness is a rule of the schema's types, so a field added later is covered without an entry
 here. `RANGES` holds the ranges that are a field's own; a bound that depends on other fields
@@ -23,10 +24,14 @@ Raises `ValueError`; `validate_run_config` reports it as a ConfigError.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
+import typing
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+INT64 = (-(2**63), 2**63 - 1)  # every integer setting fits the int64 of numpy and torch
+INT32_MAX = 2**31 - 1  # MuJoCo's (and MuJoCo Warp's) integers are C ints
 SEED_MAX = 2**63 - 1  # the largest seed torch.Generator.manual_seed and numpy's SeedSequence both take
 
 
@@ -78,10 +83,17 @@ RANGES: Mapping[str, Range] = {
     "CostWeightsConfig.torque_kd": NON_NEGATIVE,
     "ModelConfig.impratio": Range(0, None, low_open=True, unit="(the frictional-to-normal impedance ratio)"),
     "ModelConfig.terrain_friction": NON_NEGATIVE,
+    # a second per physics or control step is already no simulation of a legged robot
+    "ModelConfig.timestep": Range(None, 1, unit="(s)"),
+    "TaskConfig.control_period": Range(None, 1, unit="(s)"),
+    "ModelConfig.solver_iterations": Range(None, INT32_MAX),
+    "ModelConfig.ls_iterations": Range(None, INT32_MAX),
+    "BackendConfig.nconmax": Range(None, INT32_MAX),
+    "BackendConfig.njmax": Range(None, INT32_MAX),
     "RobotConfig.stand_height": Range(0, None, low_open=True, unit="(m)"),
     "RobotConfig.servo_gains": NON_NEGATIVE,
     "RobotConfig.noise_sigma": NON_NEGATIVE,
-    "GaitConfig.period_s": Range(0, None, low_open=True, unit="(s)"),
+    "GaitConfig.period_s": Range(0, 10, low_open=True, unit="(s, one cycle)"),
     "GaitConfig.duty_factor": Range(0, 1, low_open=True, high_open=True, unit="(the stance fraction)"),
     "GaitConfig.swing_height": Range(0, None, unit="(m)"),
     "GaitConfig.pair_phase_offset": Range(0, 1, unit="(cycles)"),
@@ -89,6 +101,15 @@ RANGES: Mapping[str, Range] = {
     "WaypointConfig.position": Range(unit="(m)"),
     "DisturbanceSettings.friction_scale": POSITIVE,
     "DisturbanceSettings.payload_mass": Range(0, None, unit="(kg)"),
+}
+
+# "Schema.field" -> the number of values a list field holds (what it gives one value each)
+LENGTHS: Mapping[str, tuple[int, str]] = {
+    "CostWeightsConfig.position_l1": (3, "x, y, z"),
+    "CostWeightsConfig.base_linear_velocity": (3, "x, y, z in the body frame"),
+    "CostWeightsConfig.base_angular_velocity": (3, "x, y, z in the body frame"),
+    "ModelConfig.override_solref": (2, "timeconst, dampratio"),
+    "RobotConfig.servo_gains": (2, "kp, kv"),
 }
 
 
@@ -113,7 +134,12 @@ def _walk(value: Any, key: str, rng: Range | None, finite: bool) -> None:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         for f in dataclasses.fields(value):
             child = f"{key}.{f.name}" if key else f.name
-            _walk(getattr(value, f.name), child, field_range(type(value), f.name), f.metadata.get("finite", True))
+            length = LENGTHS.get(f"{type(value).__name__}.{f.name}")
+            item = getattr(value, f.name)
+            if length is not None and isinstance(item, (list, tuple)) and len(item) != length[0]:
+                raise ValueError(f"{child}={list(item)} must have {length[0]} values ({length[1]})")
+            _walk(item, child, field_range(type(value), f.name), f.metadata.get("finite", True))
+        _check_params_types(value, key)
     elif isinstance(value, Mapping):
         for name, item in value.items():
             _walk(item, f"{key}.{name}", rng, finite)
@@ -124,6 +150,47 @@ def _walk(value: Any, key: str, rng: Range | None, finite: bool) -> None:
         return  # strings, None (a field's "unset"), flags
     elif isinstance(value, float) and not math.isfinite(value) and finite:
         raise ValueError(f"{key}={value} must be a finite number{' ' + rng.text() if rng and rng.text() else ''}")
+    elif isinstance(value, int) and not INT64[0] <= value <= INT64[1]:
+        raise ValueError(f"{key}={value} must be an integer {(rng or Range(*INT64)).text()}")
     elif rng is not None and math.isfinite(value) and value not in rng:
         kind = "an integer" if isinstance(value, int) else "a number"
         raise ValueError(f"{key}={value} must be {kind} {rng.text()}")
+
+
+def _check_params_types(node: Any, key: str) -> None:
+    """The open ``params`` of a sampler or optimizer config against the scalar types its class's
+    constructor declares (``elite_fraction: float``): a string for a number is refused here, by
+    name, rather than by the comparison it breaks inside the class."""
+    from .type_errors import override_text, type_phrase, value_fits
+
+    params, target = getattr(node, "params", None), getattr(node, "_target_", None)
+    if not params or not isinstance(target, str):
+        return
+    cls = _params_class(type(node).__name__, target)
+    if cls is None:
+        return
+    try:
+        hints = typing.get_type_hints(cls.__init__)
+    except Exception:  # a plug-in's annotations that do not resolve: its own checks judge
+        return
+    defaults = {name: p.default for name, p in inspect.signature(cls.__init__).parameters.items()}
+    for name, value in params.items():
+        if name in hints and not value_fits(value, hints[name]):
+            example = defaults.get(name, inspect.Parameter.empty)
+            shown = "" if example in (inspect.Parameter.empty, None) else f", e.g. {key}.params.{name}={override_text(example)}"
+            raise ValueError(f"{key}.params.{name}={override_text(value)} must be {type_phrase(hints[name])}{shown}")
+
+
+def _params_class(schema: str, target: str) -> type | None:
+    """The class a SamplerConfig's or OptimizerConfig's _target_ names; None for other schemas and
+    unknown names (validate_run_config reports those)."""
+    if schema == "SamplerConfig":
+        from .samplers import sampler_class as resolve
+    elif schema == "OptimizerConfig":
+        from .optimizers import optimizer_class as resolve
+    else:
+        return None
+    try:
+        return resolve(target)
+    except ValueError:
+        return None

@@ -57,7 +57,7 @@ def compose_config(overrides: Sequence[str] = ()) -> RunConfig:
         try:
             composed = compose(config_name="config", overrides=list(overrides))
         except Exception as err:  # Hydra's own errors; a type error of the schema is said in one line
-            line = type_error_line(err)
+            line = type_error_line(err, RunConfig)
             if line is None:
                 raise
             raise ConfigError(line) from None

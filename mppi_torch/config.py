@@ -575,6 +575,11 @@ def validate_run_config(cfg: Any) -> None:
 
     t = cfg.task
     robot = build_robot(cfg.robot)
+    if t.start_keyframe is not None and t.start_keyframe != robot.start_keyframe:  # one of the robot model's
+        try:
+            build_robot(dataclasses.replace(with_robot_map(cfg.robot), start_keyframe=t.start_keyframe))
+        except ConfigError as err:
+            raise ConfigError(f"task.{str(err).removeprefix('robot.')}") from None
     _check_terrain(t.terrain)
     _check(len(t.waypoints) >= 1, "task.waypoints must hold at least one waypoint")
     sigmas = {**robot.noise_sigma, **{g: v for g, v in t.noise_sigma.items() if v is not None}}

@@ -12,18 +12,16 @@ import copy
 import itertools
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 from omegaconf import OmegaConf
 
 from .compose import CONF_DIR, config_groups, register_configs, to_run_config
-from .config import ConfigError, check_device_present
+from .config import ConfigError, RunConfig, check_device_present
 from .memory import check_run_memory
 from .rows import DIRNAME_EXCLUDED_KEYS
 from .type_errors import type_error_line
 
-if TYPE_CHECKING:
-    from .config import RunConfig
 
 
 def experiment_names() -> list[str]:
@@ -159,7 +157,8 @@ def sweep_jobs(overrides: Sequence[str]) -> list[list[str]] | None:
         raise
 
 
-def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "RunConfig | ConfigError", Path | None]]:
+def sweep_run_configs(overrides: Sequence[str], compositions: dict | None = None,
+                      ) -> Iterator[tuple[list[str], "RunConfig | ConfigError", Path | None]]:
     """(job overrides, its validated RunConfig or the ConfigError that says why it is invalid, its
     run directory) for each job of `mppi-run -m OVERRIDES` (`sweep_jobs`; nothing when a sweep
     cannot be expanded here). The directory is Hydra's hydra.sweep.dir/subdir for the job, relative
@@ -167,7 +166,9 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
 
     Jobs that differ only in plain `key=value` overrides share one composition of their config
     groups; the values are applied to a copy as Hydra applies them after composing, which keeps a
-    75-job sweep to a second or two (a whole composition per job takes ~0.15 s).
+    75-job sweep to a second or two (a whole composition per job takes ~0.15 s). compositions: a
+    dict to keep them in across calls (checking many sweeps of one set of config files), else one
+    per call.
     """
     from hydra import compose, initialize_config_dir
     from hydra.errors import HydraException
@@ -178,15 +179,16 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
     jobs = sweep_jobs(overrides) or []
     groups = set(config_groups())
     register_configs()
-    composed: dict[tuple[str, ...], Any] = {}
+    composed: dict[tuple[tuple[str, ...], tuple[str, ...]], Any] = {} if compositions is None else compositions
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
         for job in jobs:
             chosen = tuple(o for o in job if _is_group_choice(o, groups))
             values = [o for o in job if o not in chosen]
+            key = (chosen, tuple(hydra_overrides))
             try:
-                if chosen not in composed:
-                    composed[chosen] = compose("config", overrides=[*chosen, *hydra_overrides], return_hydra_config=True)
-                cfg = _with_values(composed[chosen], values)
+                if key not in composed:
+                    composed[key] = compose("config", overrides=[*chosen, *hydra_overrides], return_hydra_config=True)
+                cfg = _with_values(composed[key], values)
                 if cfg is None:  # this Hydra does not offer the step: compose the job whole
                     cfg = compose("config", overrides=[*job, *hydra_overrides], return_hydra_config=True)
                 with open_dict(cfg):  # as Hydra sets it when it launches the job
@@ -196,7 +198,9 @@ def sweep_run_configs(overrides: Sequence[str]) -> Iterator[tuple[list[str], "Ru
                     del cfg["hydra"]
                 yield job, to_run_config(cfg), run_dir
             except (ConfigError, HydraException, OmegaConfBaseException, ValueError) as err:
-                yield job, err if isinstance(err, ConfigError) else ConfigError(type_error_line(err) or _one_line(err)), None
+                if not isinstance(err, ConfigError):  # Hydra's and OmegaConf's: one line, a type error said as ours
+                    err = ConfigError(type_error_line(err, RunConfig) or _one_line(err))
+                yield job, err, None
 
 
 def check_sweep_configs(overrides: Sequence[str], devices_present: bool = False) -> int:

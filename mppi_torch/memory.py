@@ -43,11 +43,12 @@ class MemoryEstimate:
 
 
 def format_bytes(n: float) -> str:
-    for unit in ("B", "KB", "MB", "GB", "TB", "PB"):
-        if abs(n) < 1000 or unit == "PB":
+    """'384.0 GB' (powers of 1000; beyond petabytes, '3.1e+06 PB')."""
+    for unit in ("B", "KB", "MB", "GB", "TB"):
+        if abs(n) < 1000:
             return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
         n /= 1000
-    return f"{n:.1f} PB"
+    return f"{n:.1f} PB" if n < 1000 else f"{n:.2g} PB"
 
 
 def run_memory(cfg: Any, batch_size: int | None = None) -> MemoryEstimate:
@@ -102,7 +103,8 @@ def check_run_memory(cfg: Any, batch_size: int | None = None) -> None:
     ram, gpu = machine_memory(cfg.backend.device)
     budget = (f"B={_batch_size(cfg, batch_size)} episodes x mppi.num_samples="
               f"{cfg.mppi.num_samples} x mppi.horizon={cfg.mppi.horizon}, max_steps={cfg.max_steps}")
-    hint = "lower mppi.num_samples, mppi.horizon, num_episodes (or the batch's methods) or max_steps"
+    knob = "backend.nthread" if cfg.backend.name == "cpu" else "backend.nconmax, backend.njmax"
+    hint = f"lower mppi.num_samples, mppi.horizon, num_episodes (or the batch's methods), max_steps or {knob}"
     if sum(estimate.host.values()) > ram:
         raise ConfigError(f"{budget} needs at least {estimate.describe(estimate.host)} of RAM; this machine has "
                           f"{format_bytes(ram)}; {hint}")
@@ -140,8 +142,9 @@ def _planning_model(cfg: Any):
 
 def _warp_world_bytes(cfg: Any) -> int:
     """Bytes of one world of a MuJoCo Warp Data for the run's planning model and capacities (an
-    unset capacity at default_capacity's floor): the Data of two worlds less that of one, made on
-    Warp's CPU device."""
+    unset capacity at default_capacity's floor). Its size is linear in the worlds and, per world,
+    in nconmax and njmax: the slopes are read off small Datas made on Warp's CPU device, so that
+    no capacity is ever allocated to size it."""
     import dataclasses
 
     import warp as wp
@@ -162,7 +165,14 @@ def _warp_world_bytes(cfg: Any) -> int:
                 total += nbytes(value)
         return total
 
+    def world(ncon: int, nj: int) -> int:  # the Data of two worlds less that of one
+        one, two = (nbytes(mjw.make_data(model, nworld=n, nconmax=ncon, njmax=nj)) for n in (1, 2))
+        return two - one
+
     wp.init()
+    c0, j0, step = WARP_MIN_NCONMAX, WARP_MIN_NJMAX, 64
     with wp.ScopedDevice("cpu"):
-        one, two = (nbytes(mjw.make_data(model, nworld=n, nconmax=nconmax, njmax=njmax)) for n in (1, 2))
-    return max(two - one, 0)
+        base = world(c0, j0)
+        per_contact = (world(c0 + step, j0) - base) / step
+        per_row = (world(c0, j0 + step) - base) / step
+    return max(int(base + per_contact * (nconmax - c0) + per_row * (njmax - j0)), 0)

@@ -13,17 +13,17 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import types
 import typing
 from typing import Any
-
-from .config import RunConfig
 
 _KEY_PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
-def type_error_line(err: BaseException) -> str | None:
+def type_error_line(err: BaseException, schema: type) -> str | None:
     """The one-line message of an OmegaConf type error (``err`` or the error it was raised from,
-    as Hydra wraps it), or None when ``err`` is not one about a key of the run schema."""
+    as Hydra wraps it) in a config of ``schema`` (config.RunConfig), or None when ``err`` is not
+    one about a key of the schema."""
     from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
 
     found = next((e for e in _chain(err) if isinstance(e, (ValidationError, ConfigKeyError, ConfigAttributeError))), None)
@@ -38,18 +38,18 @@ def type_error_line(err: BaseException) -> str | None:
     parts = [name if name else int(index) for name, index in _KEY_PART.findall(full_key)]
     while parts and isinstance(parts[-1], int):  # an element of a list field: name the field
         parts.pop()
-    resolved = _field_type(parts)
+    resolved = _field_type(schema, parts)
     if resolved is None:
         return None
     hint, default = resolved
     key = _key_text(parts)
     example = f"{key}={_override_text(default)}" if _is_example(default) else _example_override(key, hint, default)
-    takes = f"must be {_phrase(hint)}, e.g. {example}"
+    takes = f"must be {type_phrase(hint)}, e.g. {example}"
     value = _override_text(getattr(found, "value", None))
     if key == full_key:
         return f"{key}={value} {takes}"
     element = typing.get_args(_unoptional(hint))[:1]
-    return f"{full_key}={value} must be {_phrase(element[0]) if element else 'of another type'}; {key} {takes}"
+    return f"{full_key}={value} must be {type_phrase(element[0]) if element else 'of another type'}; {key} {takes}"
 
 
 def _chain(err: BaseException):
@@ -61,9 +61,9 @@ def _chain(err: BaseException):
         err = err.__cause__ or err.__context__
 
 
-def _field_type(parts: list[str | int]) -> tuple[Any, Any] | None:
-    """(type hint, schema default or None) of the run-schema field at a parsed key; None off the schema."""
-    hint: Any = RunConfig
+def _field_type(schema: type, parts: list[str | int]) -> tuple[Any, Any] | None:
+    """(type hint, schema default or None) of the schema's field at a parsed key; None off the schema."""
+    hint: Any = schema
     default: Any = None
     for part in parts:
         hint = _unoptional(hint)
@@ -90,20 +90,42 @@ def _default(f: dataclasses.Field) -> Any:
 
 
 def _unoptional(hint: Any) -> Any:
+    """X of Optional[X] (or X | None); the hint itself otherwise."""
     args = [a for a in typing.get_args(hint) if a is not type(None)]
-    return args[0] if typing.get_origin(hint) is typing.Union and len(args) == 1 else hint
+    union = typing.get_origin(hint) in (typing.Union, types.UnionType)
+    return args[0] if union and len(args) == 1 and len(typing.get_args(hint)) == 2 else hint
 
 
-def _phrase(hint: Any, plural: bool = False) -> str:
+def value_fits(value: Any, hint: Any) -> bool:
+    """Whether a config value has the scalar type a hint names (an int is a float; a bool is
+    neither); True for hints of other kinds, which their own checks judge."""
+    inner = _unoptional(hint)
+    if value is None:
+        return inner is not hint
+    if inner is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if inner is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if inner in (bool, str):
+        return isinstance(value, inner)
+    return True
+
+
+def override_text(value: Any) -> str:
+    """A value as it is written on the command line: true, null, [1,2], 'name'."""
+    return _override_text(value)
+
+
+def type_phrase(hint: Any, plural: bool = False) -> str:
     """A type as a message says it: 'an integer or null', 'a list of numbers'."""
     inner = _unoptional(hint)
     if inner is not hint:
-        return f"{_phrase(inner, plural)} or null"
+        return f"{type_phrase(inner, plural)} or null"
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if origin in (list, tuple):
-        return f"{'lists' if plural else 'a list'} of {_phrase(args[0], True) if args else 'values'}"
+        return f"{'lists' if plural else 'a list'} of {type_phrase(args[0], True) if args else 'values'}"
     if origin is dict:
-        return f"{'mappings' if plural else 'a mapping'} of names to {_phrase(args[1], True) if len(args) == 2 else 'values'}"
+        return f"{'mappings' if plural else 'a mapping'} of names to {type_phrase(args[1], True) if len(args) == 2 else 'values'}"
     if dataclasses.is_dataclass(hint):
         keys = ", ".join(f.name for f in dataclasses.fields(hint))
         return f"{'mappings' if plural else 'a mapping'} with the keys of {hint.__name__} ({keys})"

@@ -132,6 +132,11 @@ def test_cli_rejects_bad_input_without_a_traceback(args, match, tmp_path):
         (["seed=abc"], "seed='abc' must be an integer, e.g. seed=0"),
         (["mppi.num_samples=0"], "mppi.num_samples N=0 must be an integer >= 1"),
         (["seed=0,1"], "seed=0,1 sweeps several values: run a sweep with -m"),
+        # a non-finite value, a type error, a run the machine's memory cannot hold
+        (["disturbance.push_impulse=inf"], "disturbance.push_impulse=inf must be a finite number"),
+        (["task.fall_tilt_deg=nan"], "task.fall_tilt_deg=nan must be a finite number in (0, 90]"),
+        (["task.noise_sigma=0.1"], "task.noise_sigma=0.1 must be a mapping of names to lists of numbers or null, e.g. "),
+        (["mppi.num_samples=100000000"], "mppi.num_samples=100000000 x mppi.horizon=40, max_steps=4000 needs at least "),
     ],
 )
 def test_an_invalid_single_run_is_one_line_with_exit_2_and_leaves_no_run_folder(args, needle, tmp_path):
