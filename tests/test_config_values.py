@@ -227,3 +227,19 @@ def test_a_run_bigger_than_the_machine_is_refused_before_its_first_step():
         check_run_memory(cfg)
     with pytest.raises(ConfigError, match="needs at least"):
         run_episodes(cfg, [0])
+
+
+def test_the_values_a_robot_map_fills_in_are_checked_too(tmp_path):
+    import yaml
+
+    from mppi_torch.config import CONF_DIR
+
+    facts = yaml.safe_load((CONF_DIR / "robot" / "go2.yaml").read_text())
+    for key in ("name", "model"):
+        facts.pop(key)
+    facts["gaits"]["walk"]["period_s"] = float("inf")
+    mapping = tmp_path / "map.yaml"
+    mapping.write_text(yaml.safe_dump(facts))
+    with pytest.raises(ConfigError) as err:
+        compose_config(["robot=mjcf", f"robot.path={tmp_path / 'robot.xml'}", f"robot.map={mapping}"])
+    assert str(err.value) == f"robot.gaits.walk.period_s=inf must be a finite number in (0, 10] (s, one cycle) (from robot.map={mapping})"

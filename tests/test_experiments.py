@@ -46,7 +46,7 @@ def test_check_sweep_configs_names_the_first_invalid_job_and_how_many():
     with pytest.raises(ConfigError, match=r"method=cubic_k5: .*Could not find 'method/cubic_k5' "
                                           r"Available options in 'method': bezier_cp4 cubic_k4"):
         check_sweep_configs(["method=cubic_k4,cubic_k5"])
-    with pytest.raises(ConfigError, match=r"seed=a: .*'a' of type 'str' could not be converted to Integer"):
+    with pytest.raises(ConfigError, match=r"seed=a: seed='a' must be an integer, e.g. seed=0$"):
         check_sweep_configs(["seed=0,a"])
     assert check_sweep_configs(["task=glob(w*)", "seed=0"]) == 0  # Hydra expands it; each job is checked as it starts
 
