@@ -15,6 +15,7 @@ been. Both raise `ConfigError` with a message naming the bad value and the valid
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Sequence
 
@@ -82,8 +83,16 @@ def check_overrides(overrides: Sequence[str], groups: Sequence[str] = ()) -> Non
 
 def validate_run_config(cfg: Any) -> None:
     """Value checks beyond types, each subsystem's in turn. Raises ConfigError naming the bad value
-    and valid choices. First moves the deprecated ``mppi.temperature`` / ``mppi.weighting`` into the
-    params of the run's MPPI optimizers (`controller_settings.move_deprecated`)."""
+    and valid choices. First the value walk over every field (`mppi_torch.checks`: finiteness and
+    ranges), so that no check below computes with a NaN or an inf; then moves the deprecated
+    ``mppi.temperature`` / ``mppi.weighting`` into the params of the run's MPPI optimizers
+    (`controller_settings.move_deprecated`)."""
+    from .checks import check_values
+
+    try:
+        check_values(cfg, with_robot_map(cfg.robot))
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     _check(cfg.checkpoint_every_s >= 0, f"checkpoint_every_s={cfg.checkpoint_every_s} must be >= 0 (0: no checkpoints)")
     move_deprecated(cfg)
     m = cfg.mppi
@@ -95,6 +104,12 @@ def validate_run_config(cfg: Any) -> None:
     check_backend(cfg.backend)
     t = cfg.task
     check_task(t, build_robot(cfg.robot))
+    robot = build_robot(cfg.robot)
+    if t.start_keyframe is not None and t.start_keyframe != robot.start_keyframe:  # one of the robot model's
+        try:
+            build_robot(dataclasses.replace(with_robot_map(cfg.robot), start_keyframe=t.start_keyframe))
+        except ConfigError as err:
+            raise ConfigError(f"task.{str(err).removeprefix('robot.')}") from None
     for i, sc in enumerate(cfg.batch_samplers):
         check_sampler(f"batch_samplers[{i}]", sc, m.horizon)
     check_disturbance(cfg.disturbance)

@@ -23,6 +23,7 @@ from .config import RunConfig, SamplerConfig, check_device_present
 from .interrupts import Interrupted, StopSignals
 from .loop import ClosedLoop, ControllerGroup, EpisodeResult
 from .samplers import Sampler
+from .memory import check_run_memory
 from .sim.base import Plant, RolloutBackend
 from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.threads import set_torch_threads, torch_threads_for
@@ -98,6 +99,7 @@ def run_episodes(
     checkpoint_every_s > 0) at the end of the control step and `Interrupted` is raised.
     """
     check_device_present(cfg.backend.device)
+    check_run_memory(cfg, batch_size=len(episodes))  # before an allocation the machine cannot hold
     episodes = [ep if isinstance(ep, EpisodeSpec) else EpisodeSpec(int(ep)) for ep in episodes]
     B = len(episodes)
     if B == 0:

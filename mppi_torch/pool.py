@@ -35,6 +35,7 @@ from .config import RunConfig, check_device_present
 from .interrupts import Interrupted, StopSignals
 from .io import write_json
 from .loop import ClosedLoop, EpisodeResult
+from .memory import check_run_memory
 from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.threads import set_torch_threads, torch_threads_for
 
@@ -130,8 +131,9 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
     queue = [i for i in range(len(specs)) if i not in done]
     if not queue:
         return done
-    run = resolve(cfg)
     slots = min(slots, len(queue))
+    check_run_memory(cfg, batch_size=slots)  # before an allocation the machine cannot hold
+    run = resolve(cfg)
     with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
         loop = ClosedLoop(run, slots, specs, plant_seeds=[specs[i].seed for i in queue[:slots]])
     fingerprint = pool_fingerprint(cfg, specs, slots)
