@@ -70,6 +70,8 @@ NON_NEGATIVE = Range(0, None)
 # batch_samplers gets the ranges of the run's sampler.
 RANGES: Mapping[str, Range] = {
     "RunConfig.seed": Range(0, SEED_MAX),
+    # the deprecated place of MPPI's temperature (optimizer.params.temperature), refused under its own name
+    "MPPISettings.temperature": Range(0, None, low_open=True, unit="(MPPI's temperature lambda)"),
     "TaskConfig.fall_tilt_deg": Range(0, 90, low_open=True, unit="(degrees of trunk tilt)"),
     "TaskConfig.orientation_min_distance": Range(0, None, unit="(m)"),
     "CostWeightsConfig.position_l1": NON_NEGATIVE,

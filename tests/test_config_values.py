@@ -191,7 +191,7 @@ def test_bad_values_are_one_line_naming_the_key_the_value_and_the_range_or_type(
 
 
 def test_a_plugin_params_value_of_the_wrong_type_is_named():
-    with pytest.raises(ConfigError, match=r"^optimizer.params.std_floor='abc' must be a number, e.g. optimizer.params.std_floor=0.2$"):
+    with pytest.raises(ConfigError, match=r"^optimizer.params.std_floor='abc' must be a number, e.g. optimizer.params.std_floor=1.0$"):
         compose_config(["optimizer=cem", "optimizer.params.std_floor=abc"])
 
 
