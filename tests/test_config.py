@@ -40,7 +40,7 @@ def test_defaults_are_the_papers_settings():
         ("sampler.num_knots=1", r"sampler.num_knots K=1 must satisfy 2 <= K <= H=40"),
         ("sampler.num_knots=41", r"K=41 must satisfy 2 <= K <= H=40"),
         ("mppi.num_samples=0", r"mppi.num_samples N=0 must be an integer >= 1"),
-        ("mppi.temperature=0", r"temperature lambda=0.0 must be a finite number > 0"),
+        ("mppi.temperature=0", r"mppi.temperature=0.0 must be a number > 0 \(MPPI's temperature lambda\)"),
         ("mppi.temperature=inf", r"mppi.temperature=inf must be a finite number"),
         ("task.noise_sigma.walk_fast=[-0.1,0.1,0.1]", r"sigma must be >= 0"),
         ("mppi.weighting=boltzmann", r"valid: \['softmax', 'minmax'\]"),
