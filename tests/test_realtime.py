@@ -155,3 +155,20 @@ def test_bad_realtime_settings_are_one_line_config_errors(overrides, needle):
     with pytest.raises(ConfigError) as err:
         compose_config(overrides)
     assert needle in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_fixed_latency_of_0_is_off_with_the_same_rows_and_label():
+    """Not acting while a plan is in flight is a latency of 0: `fixed` with 0 steps is `off`, one loop."""
+    from mppi_torch.compose import compose_config
+    from mppi_torch.episode import run_episodes
+    from mppi_torch.rows import result_row
+
+    short = ["max_steps=12", "mppi.num_samples=8", "mppi.horizon=12", "sampler.num_knots=3", "backend.nthread=1"]
+    rows = []
+    for latency in ([], ["realtime.latency=fixed", "realtime.steps=0"]):
+        cfg = compose_config(short + latency)
+        (result,) = run_episodes(cfg, [0])
+        row = {**result_row(cfg, result.sampler, result.seed, 1, "", result.optimizer, result.latency),
+               **result.metrics.as_dict()}
+        rows.append({k: v for k, v in row.items() if not k.startswith("ms_per_iter")})
+    assert rows[0] == rows[1] and rows[0]["realtime"] == "off" and rows[0]["method"] == "CubicSpline-k3"
