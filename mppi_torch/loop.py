@@ -335,10 +335,11 @@ class ClosedLoop:
             self.episode[slot], self.specs[slot], self.ended[slot] = FREE, None, False
         return results
 
-    def complete(self, result: EpisodeResult) -> EpisodeResult:
+    def complete(self, result: EpisodeResult, smooth: dict | None = None) -> EpisodeResult:
         """The result with its smoothness metrics (jerk, torque peak, foot slip from a contact replay
-        of its trace on the plant's host model); reads nothing else of the loop."""
-        smooth = smoothness_metrics(result.trace, self.plant.model, self.run.cfg.task.control_period)
+        of its trace on the plant's host model; or ``smooth``, computed elsewhere from the same)."""
+        if smooth is None:
+            smooth = smoothness_metrics(result.trace, self.plant.model, self.run.cfg.task.control_period)
         return dataclasses.replace(result, metrics=dataclasses.replace(result.metrics, **smooth))
 
     # ------------------------------------------------------------------ checkpoints

@@ -21,8 +21,10 @@ Shapes: S slots, N samples, H horizon, m action dimensions.
 from __future__ import annotations
 
 import json
+import multiprocessing
+import pickle
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -40,6 +42,23 @@ from .sim.cuda_sections import CUDA_SECTIONS
 from .sim.threads import set_torch_threads, torch_threads_for
 
 ROWS_DIR = "episodes"  # a pool job's finished episodes, one row file each, until results.json holds them all
+REPLAY_WORKERS = 2  # processes replaying ended episodes' contacts for their smoothness metrics
+REPLAYED = ("ctrl", "actuator_force", "qpos")  # the trace records the replay reads
+
+_REPLAY_MODEL = None  # a replay worker's plant model and control period (`_replay_init`)
+_REPLAY_DT = 0.0
+
+
+def _replay_init(model: bytes, control_period: float) -> None:
+    global _REPLAY_MODEL, _REPLAY_DT
+    _REPLAY_MODEL, _REPLAY_DT = pickle.loads(model), float(control_period)
+
+
+def _replay(trace: dict) -> dict:
+    """An ended episode's smoothness metrics, in a replay worker (`metrics.smoothness_metrics`)."""
+    from .metrics import smoothness_metrics
+
+    return smoothness_metrics(trace, _REPLAY_MODEL, _REPLAY_DT)
 
 
 class WallBudgetSpent(Exception):
@@ -147,18 +166,17 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
     def save() -> None:
         save_checkpoint(checkpoint, fingerprint, {**loop.capture(), "queue": queue, "queue_position": position})
 
-    # an ended episode's contact replay (host MuJoCo, per step of the episode) runs in a thread while
-    # the next control step waits for the GPU; its row is on disk by the end of that step
-    replays = ThreadPoolExecutor(max_workers=2, thread_name_prefix="mppi-pool-rows")
-    in_replay: list[Future] = []
+    # an ended episode's contact replay (host MuJoCo, per step of the episode) runs in worker
+    # processes while the next control step waits for the GPU (processes, so that the replay's
+    # Python does not hold the loop's interpreter lock); its row is on disk by the end of that step
+    replays = ProcessPoolExecutor(max_workers=REPLAY_WORKERS, mp_context=multiprocessing.get_context("spawn"),
+                                  initializer=_replay_init, initargs=(pickle.dumps(loop.plant.model), cfg.task.control_period))
+    in_replay: list[tuple[int, EpisodeResult, Future]] = []
 
     def rows_due() -> None:
-        for future in in_replay:
-            future.result()  # re-raises a row that could not be written
+        for index, result, future in in_replay:
+            on_episode(index, loop.complete(result, future.result()))
         in_replay.clear()
-
-    def replay_and_write(index: int, result: EpisodeResult) -> None:
-        on_episode(index, loop.complete(result))
 
     eager_warp = cfg.backend.name == "warp" and not loop.backend.use_graph
     previous_threads = set_torch_threads(torch_threads_for(cfg.backend.name, cfg.backend.torch_threads))
@@ -189,7 +207,8 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
                 indices = [int(loop.episode[s]) for s in ended]
                 rows_due()  # the episodes that ended a step ago
                 for index, result in zip(indices, loop.finish(ended, smoothness=False)):
-                    in_replay.append(replays.submit(replay_and_write, index, result))
+                    replay = {k: result.trace[k] for k in REPLAYED}
+                    in_replay.append((index, result, replays.submit(_replay, replay)))
                     done[index] = None
                     stats.episodes += 1
             stats.wall_s += time.perf_counter() - tick
