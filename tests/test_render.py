@@ -110,7 +110,7 @@ def test_mp4_request_falls_back_to_gif_without_encoder(tmp_path):
 
 def test_no_gl_error_names_backends_and_install(monkeypatch):
     monkeypatch.delenv("MUJOCO_GL", raising=False)
-    monkeypatch.setattr(render, "_probe_backend", lambda name: f"{name} is broken")
+    monkeypatch.setattr(render.gl, "_probe_backend", lambda name: f"{name} is broken")
     render.gl_context_class.cache_clear()
     try:
         with pytest.raises(RuntimeError, match=r"MUJOCO_GL=egl: egl is broken.*MUJOCO_GL=osmesa.*apt-get install"):
