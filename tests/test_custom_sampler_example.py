@@ -25,8 +25,10 @@ def installed_example(tmp_path_factory) -> dict:
     source = tmp_path_factory.mktemp("source") / "custom_sampler"
     shutil.copytree(EXAMPLE, source)  # the build writes beside the sources: not into the repository
     pip = [sys.executable, "-m", "pip", "--no-cache-dir"]
-    subprocess.run([*pip, "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(dist), str(source)],
-                   check=True, capture_output=True, text=True)
+    build = subprocess.run([*pip, "wheel", "-v", "--no-deps", "--no-build-isolation", "-w", str(dist), str(source)],
+                           check=True, capture_output=True, text=True)  # -v: the build backend's own output
+    # a YAML-only config folder missing from the packages makes setuptools warn that it would be ignored
+    assert "BuildBackendWarning" not in build.stdout + build.stderr, build.stdout + build.stderr
     (wheel,) = dist.glob("mppi_bspline-*.whl")
     with zipfile.ZipFile(wheel) as archive:  # what a plug-in's wheel needs for Hydra's pkg:// search path
         assert {"mppi_bspline/conf/__init__.py", "mppi_bspline/conf/sampler/bspline.yaml",

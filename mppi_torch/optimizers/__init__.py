@@ -19,7 +19,7 @@ from .adaptive import COVARIANCES, AdaptiveCovariance
 from .base import REGISTRY, Optimizer, registered_optimizers
 from .cem import CEM
 from .dial import DIAL
-from .mppi import MPPI, WEIGHTINGS, check_temperature, mppi_weights, weighted_mean
+from .mppi import MPPI, WEIGHTINGS, check_temperature, mppi_weights, weighted_mean, weighted_update
 from .predictive import PredictiveSampling
 
 
@@ -45,5 +45,5 @@ def build_optimizer(config: Any, settings: Any) -> Optimizer:
 __all__ = [
     "AdaptiveCovariance", "CEM", "COVARIANCES", "DIAL", "MPPI", "Optimizer", "PredictiveSampling", "WEIGHTINGS",
     "build_optimizer", "check_temperature", "make_optimizer", "mppi_weights", "optimizer_class", "registered_optimizers",
-    "weighted_mean",
+    "weighted_mean", "weighted_update",
 ]

@@ -3,8 +3,8 @@ B-splines, and MPPI weighted by rank.
 
 Use them from the command line with the package's config dir on Hydra's search path:
 
-    mppi-run hydra.searchpath=[pkg://mppi_bspline.conf] sampler=bspline sampler.num_knots=6
-    mppi-run hydra.searchpath=[pkg://mppi_bspline.conf] optimizer=rank_mppi
+    mppi-run 'hydra.searchpath=[pkg://mppi_bspline.conf]' sampler=bspline sampler.num_knots=6
+    mppi-run 'hydra.searchpath=[pkg://mppi_bspline.conf]' optimizer=rank_mppi
 """
 
 from .bspline import BSplineSampler, bspline_basis

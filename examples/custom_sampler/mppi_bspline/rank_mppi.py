@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import torch
 
-from mppi_torch.optimizers import Optimizer
-from mppi_torch.optimizers.mppi import weighted_update
+from mppi_torch.optimizers import Optimizer, weighted_update
 
 
 class RankMPPI(Optimizer):
