@@ -16,24 +16,52 @@ def test_the_study_experiments_are_all_there():
             "robustness_delay_batched", "robustness_friction_batched"} <= set(experiment_names())
 
 
-@pytest.mark.parametrize("experiment", experiment_names())
-def test_every_job_of_an_experiment_composes_and_validates(experiment):
-    jobs = experiment_jobs(experiment)
-    dirs = [out for _, out in jobs]
-    assert jobs and len(set(dirs)) == len(dirs)
-    checked = list(sweep_run_configs([f"experiment={experiment}"]))
+def covering_jobs(jobs: list) -> list:
+    """The jobs, in order, that first set some `key=value` no job before them set: every value of every
+    swept setting (each task, method, preset, N, seed) composes in at least one job, in a few of the
+    hundreds a grid has."""
+    seen: set[str] = set()
+    chosen = []
+    for job, out in jobs:
+        if not seen.issuperset(job):
+            chosen.append((job, out))
+            seen.update(job)
+    return chosen
+
+
+def assert_valid_jobs(checked: list, jobs: list) -> None:
     assert [(job, run_dir) for job, _, run_dir in checked] == jobs  # the directories Hydra's config names
     for job, run, out in checked:
         assert not isinstance(run, ConfigError), (job, run)
         assert out.parent.name == run.sweep_name
 
 
+@pytest.mark.parametrize("experiment", experiment_names())
+def test_every_value_an_experiment_sweeps_composes_and_validates_and_its_jobs_are_distinctly_named(experiment):
+    jobs = experiment_jobs(experiment)
+    dirs = [out for _, out in jobs]
+    assert jobs and len(set(dirs)) == len(dirs)
+    covering = covering_jobs(jobs)
+    assert_valid_jobs([checked for job, _ in covering for checked in sweep_run_configs(job)], covering)
+
+
+@pytest.mark.study
+@pytest.mark.parametrize("experiment", experiment_names())
+def test_every_job_of_an_experiment_composes_and_validates(experiment):
+    jobs = experiment_jobs(experiment)
+    assert_valid_jobs(list(sweep_run_configs([f"experiment={experiment}"])), jobs)
+
+
 def test_the_shared_composition_of_a_sweep_gives_each_job_the_config_composing_it_whole_does():
     # group choices (task, method) composed once, the values (seed, disturbance) applied to a copy
-    overrides = ["experiment=robustness", "++disturbance.payload_mass=2.0", "mppi.horizon=44"]
-    checked = list(sweep_run_configs(overrides))
+    checked = list(sweep_run_configs(["experiment=robustness", "disturbance.payload_mass=2.0", "mppi.horizon=44"]))
     assert len(checked) == 75
     for job, run, _ in checked[::7]:
+        assert run == compose_config(job), job
+    # a `++` override adds a key, which each job then composes whole (one seed: 25 whole compositions)
+    forced = list(sweep_run_configs(["experiment=robustness", "++disturbance.payload_mass=2.0", "mppi.horizon=44", "seed=0"]))
+    assert len(forced) == 25
+    for job, run, _ in forced[::7]:
         assert run == compose_config(job), job
 
 

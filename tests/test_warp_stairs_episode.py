@@ -1,14 +1,22 @@
-"""The long GPU episode: stairs with CubicSpline-k4 at N = 1024 (GPU only; skipped without CUDA).
+"""Stairs at N = 1024 on MuJoCo Warp: the approach to the first riser (GPU only; skipped without CUDA).
 
 In its own file, named to be collected after the short GPU tests, so that a GPU test run cut short
 by a time limit has their results first.
 
-MuJoCo Warp on CUDA is not run-to-run deterministic (float atomics), so this closed-loop episode is
-a draw even with its fixed seed. It runs to the paper's 4000-step cap: the episode's failures at a
-shorter cap were time-outs on the upper flights, not falls, so a failure here means the controller
-did not reach the top in the paper's time.
+MuJoCo Warp on CUDA is not run-to-run deterministic (float atomics), and a closed-loop episode turns a
+last-bit difference into another episode: whether one seed reaches the landing is a draw (seed 0 has
+both succeeded and timed out at the paper's cap on H100s). So this test asserts what holds for every
+draw, on every card, at a few hundred steps: the large batch (2 episodes x 1024 samples in one lockstep
+call) runs without divergence, its rows and traces hold finite numbers, and CubicSpline-k4 walks the
+flat approach to the stairs. The step cap comes from the committed rows: undisturbed CubicSpline-k4
+episodes on flat ground reach walk_straight's goal (within 0.2 m of x = 1.0 m) in 428-559 steps on the CPU,
+the H100 and the H200 (`docs/results/paper_grid_*`, `robustness_*`); the stairs' second waypoint is the
+same walk 0.2 m shorter (within 0.2 m of x = 0.8 m), and the cap leaves half as much again.
 """
 
+import math
+
+import numpy as np
 import pytest
 import torch
 
@@ -17,13 +25,21 @@ pytestmark = [
     pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device for the MuJoCo Warp backend"),
 ]
 
+APPROACH_CAP = 850  # control steps: 1.5 x the slowest committed flat walk (559), see the module docstring
+APPROACH_WAYPOINT = 2  # stairs.yaml: the goal after (0.8, 0, 0.27), the waypoint at the foot of the stairs
 
-def test_stairs_with_cubic_k4_at_1024_samples_reaches_the_top():
+
+def test_stairs_with_cubic_k4_at_1024_samples_walks_the_approach_without_divergence():
     from mppi_torch.compose import compose_config
     from mppi_torch.episode import run_episodes
 
     cfg = compose_config(["backend=warp", "task=stairs", "sampler=cubic", "sampler.num_knots=4", "mppi.num_samples=1024",
-                          "max_steps=4000"])  # the paper's cap; at most about 300 s at 70 ms per iteration
-    (result,) = run_episodes(cfg, [0])
-    assert result.metrics.success, result.metrics
-    assert result.trace["qpos"][-1, 2] > 1.5  # on the landing (1.5 m) with the trunk above it
+                          f"max_steps={APPROACH_CAP}"])  # about 60 s at 70 ms per iteration
+    results = run_episodes(cfg, [0, 1])
+    for result in results:
+        metrics = result.metrics
+        assert metrics.failure_reason not in ("diverged", "fell", "error"), metrics
+        assert all(math.isfinite(v) for v in metrics.as_dict().values() if isinstance(v, float)), metrics
+        for name in ("qpos", "qvel", "ctrl", "actuator_force"):
+            assert np.isfinite(result.trace[name]).all(), name
+        assert result.trace["goal_index"].max() >= APPROACH_WAYPOINT, metrics  # walked to the first riser
