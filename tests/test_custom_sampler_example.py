@@ -39,7 +39,7 @@ def installed_example(tmp_path_factory) -> dict:
     return {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
 
 
-@pytest.mark.slow
+@pytest.mark.study  # the sampler alone; the optimizer test below sweeps the plug-in sampler too, by default
 def test_a_plugin_sampler_sweeps_beside_cubic_and_reaches_the_report(installed_example, tmp_path):
     sweep = tmp_path / "sweep"
     run = subprocess.run(
@@ -69,7 +69,9 @@ def test_a_plugin_optimizer_sweeps_beside_mppi_and_reaches_the_optimizer_table(i
         cwd=tmp_path, env=installed_example, capture_output=True, text=True, timeout=600,
     )
     assert run.returncode == 0, run.stderr
+    assert "is not available" not in run.stderr  # Hydra found the package's conf/ (it has an __init__.py)
     rows = [json.loads(p.read_text())[0] for p in sorted(sweep.glob("*/results.json"))]
+    assert all(r["steps_run"] == 8 for r in rows)
     assert sorted((r["method"], r["optimizer"]) for r in rows) == [
         ("BSpline-k6", "mppi"), ("CubicSpline-k4", "mppi"), ("RankMPPI / BSpline-k6", "rank_mppi"),
         ("RankMPPI / CubicSpline-k4", "rank_mppi")]
@@ -78,6 +80,8 @@ def test_a_plugin_optimizer_sweeps_beside_mppi_and_reaches_the_optimizer_table(i
     assert report.returncode == 0, report.stderr
     table = (tmp_path / "report" / "optimizers.md").read_text()
     assert "| BSpline-k6 | rank_mppi |" in table and "| CubicSpline-k4 | mppi |" in table
+    tables = (tmp_path / "report" / "tables.md").read_text()
+    assert "| BSpline-k6 |" in tables and "| RankMPPI / BSpline-k6 |" in tables
 
 
 def test_an_unknown_sampler_target_is_one_line_naming_it(installed_example, tmp_path):

@@ -109,7 +109,7 @@ def test_a_stop_request_waits_for_the_step_and_a_second_signal_stops_at_once():
 def test_sigterm_stops_every_job_of_a_streams_sweep_and_the_rerun_continues(tmp_path):
     sweep = tmp_path / "sweep"
     # two jobs as threads of one process, long enough that both are in flight when the signal lands
-    args = ["-m", "hydra/launcher=streams", "seed=0,1", "max_steps=3000", "mppi.num_samples=8", "backend.nthread=1",
+    args = ["-m", "hydra/launcher=streams", "seed=0,1", "max_steps=3000", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1",
             "progress=false", "save_trace=false", "checkpoint_every_s=1000", f"hydra.sweep.dir={sweep}"]
     proc = start(args, tmp_path)
     deadline = time.monotonic() + 300

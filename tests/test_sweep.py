@@ -234,6 +234,7 @@ def test_tiny_paper_experiment_and_its_report(tmp_path):
     assert paths["smoothness"]
 
 
+@pytest.mark.study  # the experiment's sweep rerun small; test_tiny_paper_experiment_and_its_report runs the route by default
 def test_tiny_sample_efficiency_experiment_reports_against_n(tmp_path):
     from mppi_torch.analysis import write_report
 
@@ -251,6 +252,7 @@ def test_tiny_sample_efficiency_experiment_reports_against_n(tmp_path):
         write_report(sweep, tmp_path / "r3", timing=bench)
 
 
+@pytest.mark.study  # the experiment's sweep rerun small; test_tiny_paper_experiment_and_its_report runs the route by default
 def test_tiny_robustness_experiment_reports_against_push_impulse(tmp_path):
     from mppi_torch.analysis import write_report
 

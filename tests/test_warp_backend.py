@@ -275,15 +275,17 @@ print("ok")
 
 
 @pytest.mark.slow
-def test_eager_rollouts_from_several_threads_take_turns_and_match_the_sequential_ones():
+@pytest.mark.parametrize("rollouts_per_thread", [pytest.param(60), pytest.param(300, marks=pytest.mark.study)])
+def test_eager_rollouts_from_several_threads_take_turns_and_match_the_sequential_ones(rollouts_per_thread):
     """Concurrent eager Warp launches from threads crash Warp (SIGSEGV in CI's bench_streams smoke
-    run) or go wrong: without the backend's EAGER_LAUNCHES lock, 1 of 4 runs of this script failed
-    here and 1 of 2 runs of a longer one segfaulted. A subprocess, so a crash fails only this test."""
+    run) or go wrong: without the backend's EAGER_LAUNCHES lock, 1 of 4 runs of this script (300
+    rollouts a thread) failed here and 1 of 2 runs of a longer one segfaulted. A subprocess, so a crash
+    fails only this test. The default run makes 60 rollouts a thread; `-m study` the 300."""
     import subprocess
     import sys
     from pathlib import Path
 
     bench = Path(__file__).resolve().parents[1] / "bench"
-    proc = subprocess.run([sys.executable, "-c", THREADED_EAGER_ROLLOUTS, str(bench), "300"], capture_output=True, text=True, timeout=900)
+    proc = subprocess.run([sys.executable, "-c", THREADED_EAGER_ROLLOUTS, str(bench), str(rollouts_per_thread)], capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, f"rc={proc.returncode}\n{proc.stderr[-3000:]}"
     assert proc.stdout.strip().endswith("ok")
