@@ -8,10 +8,11 @@ last-bit difference into another episode: whether one seed reaches the landing i
 both succeeded and timed out at the paper's cap on H100s). So this test asserts what holds for every
 draw, on every card, at a few hundred steps: the large batch (2 episodes x 1024 samples in one lockstep
 call) runs without divergence, its rows and traces hold finite numbers, and CubicSpline-k4 walks the
-flat approach to the stairs. The step cap comes from the committed rows: undisturbed CubicSpline-k4
-episodes on flat ground reach walk_straight's goal (within 0.2 m of x = 1.0 m) in 428-559 steps on the CPU,
-the H100 and the H200 (`docs/results/paper_grid_*`, `robustness_*`); the stairs' second waypoint is the
-same walk 0.2 m shorter (within 0.2 m of x = 0.8 m), and the cap leaves half as much again.
+flat approach to the stairs. The step cap comes from the committed rows: CubicSpline-k4 episodes at the
+paper's settings reach walk_straight's goal (within 0.2 m of x = 1.0 m) in 382-559 steps on the CPU, the
+H100 and the H200 (`docs/results/paper_grid_*`, the MPPI cells of `optimizers/`, the zero-push cells of
+`robustness_*`); the stairs' second waypoint is the same walk 0.2 m shorter (within 0.2 m of x = 0.8 m),
+and the cap leaves half as much again.
 """
 
 import math
