@@ -41,6 +41,9 @@ def test_every_value_an_experiment_sweeps_composes_and_validates_and_its_jobs_ar
     jobs = experiment_jobs(experiment)
     dirs = [out for _, out in jobs]
     assert jobs and len(set(dirs)) == len(dirs)
+    if len(jobs) <= 120:  # all of them, in one pass as `mppi-run -m` checks them: a second or two per 75 jobs
+        assert_valid_jobs(list(sweep_run_configs([f"experiment={experiment}"])), jobs)
+        return
     covering = covering_jobs(jobs)
     assert_valid_jobs([checked for job, _ in covering for checked in sweep_run_configs(job)], covering)
 
