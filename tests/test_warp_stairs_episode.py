@@ -8,11 +8,10 @@ last-bit difference into another episode: whether one seed reaches the landing i
 both succeeded and timed out at the paper's cap on H100s). So this test asserts what holds for every
 draw, on every card, at a few hundred steps: the large batch (2 episodes x 1024 samples in one lockstep
 call) runs without divergence, its rows and traces hold finite numbers, and CubicSpline-k4 walks the
-flat approach to the stairs. The step cap comes from the committed rows: CubicSpline-k4 episodes at the
-paper's settings reach walk_straight's goal (within 0.2 m of x = 1.0 m) in 382-559 steps on the CPU, the
-H100 and the H200 (`docs/results/paper_grid_*`, the MPPI cells of `optimizers/`, the zero-push cells of
-`robustness_*`); the stairs' second waypoint is the same walk 0.2 m shorter (within 0.2 m of x = 0.8 m),
-and the cap leaves half as much again.
+flat approach to the stairs: the tracker passes the waypoint at the foot of the stairs (within 0.2 m of
+(0.8, 0, 0.27)). On the CPU backend at the paper's N = 30 (seed 0) it does so at control step 112 and
+reaches the landing at step 698; the cap of 400 steps leaves the approach 3.5 times that, and stops the
+episode before the upper flights, where a draw decides it.
 """
 
 import math
@@ -26,7 +25,7 @@ pytestmark = [
     pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device for the MuJoCo Warp backend"),
 ]
 
-APPROACH_CAP = 850  # control steps: 1.5 x the slowest committed flat walk (559), see the module docstring
+APPROACH_CAP = 400  # control steps: 3.5 x the approach measured on the CPU backend, see the module docstring
 APPROACH_WAYPOINT = 2  # stairs.yaml: the goal after (0.8, 0, 0.27), the waypoint at the foot of the stairs
 
 
@@ -35,7 +34,7 @@ def test_stairs_with_cubic_k4_at_1024_samples_walks_the_approach_without_diverge
     from mppi_torch.episode import run_episodes
 
     cfg = compose_config(["backend=warp", "task=stairs", "sampler=cubic", "sampler.num_knots=4", "mppi.num_samples=1024",
-                          f"max_steps={APPROACH_CAP}"])  # about 60 s at 70 ms per iteration
+                          f"max_steps={APPROACH_CAP}"])  # about 30 s at 70 ms per iteration
     results = run_episodes(cfg, [0, 1])
     for result in results:
         metrics = result.metrics
