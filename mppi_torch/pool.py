@@ -25,6 +25,7 @@ import multiprocessing
 import pickle
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -171,12 +172,24 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
     # Python does not hold the loop's interpreter lock); its row is on disk by the end of that step
     replays = ProcessPoolExecutor(max_workers=REPLAY_WORKERS, mp_context=multiprocessing.get_context("spawn"),
                                   initializer=_replay_init, initargs=(pickle.dumps(loop.plant.model), cfg.task.control_period))
-    in_replay: list[tuple[int, EpisodeResult, Future]] = []
+    in_replay: list[tuple[int, EpisodeResult, Future | None]] = []
+
+    def replayed(result: EpisodeResult, future: Future | None) -> EpisodeResult:
+        try:
+            return loop.complete(result, future.result() if future is not None else None)
+        except (BrokenProcessPool, OSError, pickle.PicklingError):  # a lost worker costs time, never an episode
+            return loop.complete(result)
 
     def rows_due() -> None:
         for index, result, future in in_replay:
-            on_episode(index, loop.complete(result, future.result()))
+            on_episode(index, replayed(result, future))
         in_replay.clear()
+
+    def submit(trace: dict) -> Future | None:
+        try:
+            return replays.submit(_replay, {k: trace[k] for k in REPLAYED})
+        except (BrokenProcessPool, RuntimeError):  # the workers are gone: the loop replays it itself
+            return None
 
     eager_warp = cfg.backend.name == "warp" and not loop.backend.use_graph
     previous_threads = set_torch_threads(torch_threads_for(cfg.backend.name, cfg.backend.torch_threads))
@@ -207,8 +220,7 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
                 indices = [int(loop.episode[s]) for s in ended]
                 rows_due()  # the episodes that ended a step ago
                 for index, result in zip(indices, loop.finish(ended, smoothness=False)):
-                    replay = {k: result.trace[k] for k in REPLAYED}
-                    in_replay.append((index, result, replays.submit(_replay, replay)))
+                    in_replay.append((index, result, submit(result.trace)))
                     done[index] = None
                     stats.episodes += 1
             stats.wall_s += time.perf_counter() - tick
