@@ -11,7 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = ["README.md", "docs/configuration.md", "docs/python-api.md", "docs/extending.md", "docs/studies.md",
-         "docs/testing.md", "examples/custom_sampler/README.md"]
+         "docs/testing.md", "docs/robot-map.md", "examples/custom_sampler/README.md"]
 
 
 def blocks(page: str, language: str) -> list[str]:

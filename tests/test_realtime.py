@@ -145,9 +145,9 @@ def test_a_killed_latency_charged_episode_resumes_bit_for_bit(tmp_path):
     (["realtime.latency=late"], "realtime.latency='late'; valid: ['off', 'fixed', 'bench', 'measured']"),
     (["realtime.latency=bench"], "realtime.latency=bench needs realtime.bench=PATH"),
     (["realtime.latency=fixed", "realtime.steps=-1"], "realtime.steps=-1 must be >= 0"),
-    (["realtime.latency=fixed", "mppi.assumed_delay_steps=2"], "mppi.assumed_delay_steps=2 must be 0"),
-    (["realtime.latency=fixed", "planner=dt20"], "needs the planner to step at the control period"),
-    (["realtime.latency=fixed", "mppi.nominal_mode=knots"], "needs mppi.nominal_mode='trajectory'"),
+    (["realtime.latency=fixed", "realtime.steps=1", "mppi.assumed_delay_steps=2"], "mppi.assumed_delay_steps=2 must be 0"),
+    (["realtime.latency=fixed", "realtime.steps=1", "planner=dt20"], "needs the planner to step at the control period"),
+    (["realtime.latency=fixed", "realtime.steps=1", "mppi.nominal_mode=knots"], "needs mppi.nominal_mode='trajectory'"),
     (["realtime.latency=bench", "realtime.bench=/nowhere/bench.json"], "realtime.bench: bench timing file"),
     (["realtime.plan_from=later"], "realtime.plan_from='later'; valid: ['predicted', 'start']"),
 ])

@@ -52,13 +52,13 @@ def test_a_latency_charged_sweep_reaches_the_report(tmp_path):
 
     sweep = tmp_path / "sweep"
     run = subprocess.run(
-        [sys.executable, "-m", "mppi_torch.app", "-m", "realtime.latency=fixed", "realtime.steps=0,2", "seed=0,1",
+        [sys.executable, "-m", "mppi_torch.app", "-m", "realtime.latency=fixed", "realtime.steps=1,2", "seed=0,1",
          "max_steps=6", "mppi.num_samples=10", "mppi.horizon=10", "backend.nthread=1", "progress=false",
          "save_trace=false", f"hydra.sweep.dir={sweep}"], capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr
     paths = write_report(sweep, tmp_path / "report", n_boot=50)
     table = pd.read_csv(paths["realtime_csv"])
-    assert sorted(table["machine"]) == ["0 steps", "2 steps"] and (table["n"] == 2).all()
-    assert sorted(table["latency_steps"]) == [0, 2]
+    assert sorted(table["machine"]) == ["1 steps", "2 steps"] and (table["n"] == 2).all()
+    assert sorted(table["latency_steps"]) == [1, 2]
     assert "## Each machine's best N" in paths["realtime"].read_text()
     assert [p.name for p in paths["realtime_figure"]] == ["walk_straight_realtime.png", "walk_straight_realtime.svg"]

@@ -31,5 +31,6 @@ def test_progress_off_a_terminal_is_a_line_at_a_time(tmp_path, capsys, monkeypat
     err = capsys.readouterr().err
     assert "\r" not in err
     lines = [line for line in err.splitlines() if line.startswith("mppi-run: walk_straight CubicSpline-k4: control step")]
-    assert lines == [f"mppi-run: walk_straight CubicSpline-k4: control step {s} of at most 3, 1 of 1 episodes running"
-                     for s in (1, 2, 3)]
+    # the episode times out at its last step, so the last line counts it ended
+    assert lines == [f"mppi-run: walk_straight CubicSpline-k4: control step {s} of at most 3, {running} of 1 episodes running"
+                     for s, running in ((1, 1), (2, 1), (3, 0))]

@@ -192,25 +192,42 @@ def test_killed_sweep_resumes_and_loses_nothing(tmp_path):
     assert sorted(rows[0]["seed"] for rows in after.values()) == [0, 1, 2, 3]
 
 
+FAILING_SAMPLER = '''
+from mppi_torch.samplers.builtin import CubicSplineSampler
+
+
+class FailingSampler(CubicSplineSampler):
+    """A spline that passes every check but fails to sample: a run that crashes once it runs."""
+
+    name = "failing_spline"
+    label_format = "Failing-k{K}"
+
+    def sample(self, *args, **kwargs):
+        raise RuntimeError("no_samples_here")
+'''
+
+
 def test_a_crashing_run_records_a_failure_row_and_the_sweep_goes_on(tmp_path):
     sweep = tmp_path / "sweep"
-    proc = mppi_run("-m", "task.start_keyframe=sit,no_such_keyframe", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    (tmp_path / "failing_sampler.py").write_text(FAILING_SAMPLER)  # importable: mppi_run runs in tmp_path
+    samplers = "sampler._target_=mppi_torch.samplers.CubicSplineSampler,failing_sampler.FailingSampler"
+    proc = mppi_run("-m", samplers, *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     found = results(sweep)
     assert len(found) == 2
-    (bad,) = [rows[0] for name, rows in found.items() if "no_such_keyframe" in name]
-    (good,) = [rows[0] for name, rows in found.items() if "no_such_keyframe" not in name]
-    assert bad["failure_reason"] == "error" and not bad["success"] and "no_such_keyframe" in bad["error"]
+    (bad,) = [rows[0] for name, rows in found.items() if "FailingSampler" in name]
+    (good,) = [rows[0] for name, rows in found.items() if "FailingSampler" not in name]
+    assert bad["failure_reason"] == "error" and not bad["success"] and "no_samples_here" in bad["error"]
     assert good["steps_run"] == 8 and "error" not in good
     assert "Traceback" not in proc.stderr
 
     # a rerun keeps the episode rows and retries the crash, which records its row again
-    good_dir = next(sweep / name for name in found if "no_such_keyframe" not in name)
+    good_dir = next(sweep / name for name in found if "FailingSampler" not in name)
     mtime = (good_dir / "results.json").stat().st_mtime_ns
-    rerun = mppi_run("-m", "task.start_keyframe=sit,no_such_keyframe", *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    rerun = mppi_run("-m", samplers, *TINY, f"hydra.sweep.dir={sweep}", cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert rerun.stdout.count("is finished (results.json exists); skipping") == 1
-    assert rerun.stdout.count("crashed last time") == 1 and "no_such_keyframe" in rerun.stdout
+    assert rerun.stdout.count("crashed last time") == 1 and "no_samples_here" in rerun.stdout
     assert (good_dir / "results.json").stat().st_mtime_ns == mtime
     assert results(sweep) == found  # the retried crash wrote the same row again
 
