@@ -55,6 +55,10 @@ def _replay_init(model: bytes, control_period: float) -> None:
     _REPLAY_MODEL, _REPLAY_DT = pickle.loads(model), float(control_period)
 
 
+def _replay_ready() -> bool:
+    return _REPLAY_MODEL is not None
+
+
 def _replay(trace: dict) -> dict:
     """An ended episode's smoothness metrics, in a replay worker (`metrics.smoothness_metrics`)."""
     from .metrics import smoothness_metrics
@@ -173,6 +177,8 @@ def run_pool(cfg: RunConfig, specs: Sequence[EpisodeSpec], folder: Path,
     replays = ProcessPoolExecutor(max_workers=REPLAY_WORKERS, mp_context=multiprocessing.get_context("spawn"),
                                   initializer=_replay_init, initargs=(pickle.dumps(loop.plant.model), cfg.task.control_period))
     in_replay: list[tuple[int, EpisodeResult, Future | None]] = []
+    for started in [replays.submit(_replay_ready) for _ in range(REPLAY_WORKERS)]:
+        started.result()  # the workers start (import, load the model) now, not at the first episode's end
 
     def replayed(result: EpisodeResult, future: Future | None) -> EpisodeResult:
         try:
