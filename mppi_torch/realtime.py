@@ -85,6 +85,15 @@ def bench_source(path: str | os.PathLike) -> str:
     return bench_machine(bench_document(bench_path(path)))
 
 
+def fixed_source(steps: int) -> str:
+    """A fixed latency's source as rows and labels name it: '1 step', '3 steps'."""
+    return f"{steps} step" if steps == 1 else f"{steps} steps"
+
+
+# rows written before the singular: what they named a fixed latency of one step
+OLD_FIXED_SOURCES = {"1 steps": fixed_source(1)}
+
+
 @dataclass
 class Latency:
     """A run's latency model, resolved: the model's name, the fixed steps (None: measured per plan),
@@ -112,7 +121,8 @@ def resolve_latency(settings, backend: str, task: str, planner: str, num_samples
     if model == "off" or (model == "fixed" and int(settings.steps) == 0):  # 0 steps: the world waits, one loop
         return Latency("off", 0, 0.0, "none")
     if model == "fixed":
-        return Latency("fixed", int(settings.steps), 1e3 * control_period * int(settings.steps), f"{int(settings.steps)} steps")
+        steps = int(settings.steps)
+        return Latency("fixed", steps, 1e3 * control_period * steps, fixed_source(steps))
     if model == "measured":
         return Latency("measured", None, 0.0, "measured")
     ms = rounds * bench_latency_ms(settings.bench, settings.bench_backend or backend, task, planner, num_samples // rounds)

@@ -58,7 +58,22 @@ def test_a_latency_charged_sweep_reaches_the_report(tmp_path):
     assert run.returncode == 0, run.stderr
     paths = write_report(sweep, tmp_path / "report", n_boot=50)
     table = pd.read_csv(paths["realtime_csv"])
-    assert sorted(table["machine"]) == ["1 steps", "2 steps"] and (table["n"] == 2).all()
+    assert sorted(table["machine"]) == ["1 step", "2 steps"] and (table["n"] == 2).all()
     assert sorted(table["latency_steps"]) == [1, 2]
     assert "## Each machine's best N" in paths["realtime"].read_text()
     assert [p.name for p in paths["realtime_figure"]] == ["walk_straight_realtime.png", "walk_straight_realtime.svg"]
+
+
+def test_rows_that_named_one_fixed_step_1_steps_pool_with_todays(tmp_path):
+    import json
+
+    from mppi_torch.analysis.tables import load_runs
+
+    old = {"task": "stairs", "method": "CubicSpline-k4 (realtime=1 steps)", "seed": 0, "success": True,
+           "realtime": "fixed", "latency_source": "1 steps", "latency_steps": 1}
+    new = {**old, "method": "CubicSpline-k4 (realtime=1 step)", "latency_source": "1 step", "seed": 1}
+    for name, row in (("old", old), ("new", new)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(json.dumps([row]))
+    df = load_runs(tmp_path)
+    assert set(df["latency_source"]) == {"1 step"} and set(df["method"]) == {"CubicSpline-k4 (realtime=1 step)"}

@@ -156,6 +156,14 @@ def load_runs(sweep_dir: str | os.PathLike | Sequence[str | os.PathLike]) -> "pd
     df = df[list(EPISODE_COLUMNS) + extras + ["run_dir", _SWEEP_INDEX]].copy()
 
     df["success"] = _as_bool(df["success"])
+    # a fixed latency of one step, named '1 steps' by rows written before the singular, pools with today's
+    from ..realtime import OLD_FIXED_SOURCES
+
+    for old, new in OLD_FIXED_SOURCES.items():
+        if "latency_source" in df:  # only where some row records a latency
+            df["latency_source"] = df["latency_source"].replace(old, new)
+        df["method"] = df["method"].map(lambda m, o=old, n=new: m.replace(f"realtime={o}", f"realtime={n}")
+                                        if isinstance(m, str) else m)
     for col in ("error", "variant"):  # written only where there is one
         df[col] = df[col].map(lambda v: "" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v))
     df["failure_reason"] = [
