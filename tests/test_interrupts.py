@@ -110,12 +110,12 @@ def test_sigterm_stops_every_job_of_a_streams_sweep_and_the_rerun_continues(tmp_
     sweep = tmp_path / "sweep"
     # two jobs as threads of one process, long enough that both are in flight when the signal lands
     args = ["-m", "hydra/launcher=streams", "seed=0,1", "max_steps=3000", "mppi.num_samples=4", "mppi.horizon=10", "backend.nthread=1",
-            "progress=false", "save_trace=false", "checkpoint_every_s=1000", f"hydra.sweep.dir={sweep}"]
+            "progress=false", "save_trace=false", "checkpoint_every_s=0.05", f"hydra.sweep.dir={sweep}"]
     proc = start(args, tmp_path)
     deadline = time.monotonic() + 300
-    while len(list(sweep.glob("*/config.yaml"))) < 2 and proc.poll() is None and time.monotonic() < deadline:
+    # both jobs in their loops: each has saved once (a loaded machine may take seconds to get a job there)
+    while len(list(sweep.glob("*/checkpoint.pt"))) < 2 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-    time.sleep(1.0)  # both past their first control step
     assert proc.poll() is None, "the sweep ended before the signal: " + proc.communicate()[1]
     os.kill(proc.pid, signal.SIGTERM)
     out, err = proc.communicate(timeout=300)
