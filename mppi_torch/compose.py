@@ -6,6 +6,7 @@ Outside a Hydra app (notebooks, tests, the sweep checks) `compose_config` compos
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Sequence
 
 from omegaconf import DictConfig, OmegaConf
@@ -40,7 +41,7 @@ def to_run_config(cfg: DictConfig) -> RunConfig:
     return run
 
 
-def _file_name(path: "Path") -> str:
+def _file_name(path: Path) -> str:
     """A robot's name from its MJCF file: the stem, or the file's name where the stem names a robot of
     conf/robot/ (Menagerie's go2.xml is not the built-in Go2, and its rows must not pool with it)."""
     return path.name if (CONF_DIR / "robot" / f"{path.stem}.yaml").is_file() else path.stem
