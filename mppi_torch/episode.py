@@ -108,16 +108,15 @@ def run_episodes(
     with CUDA_SECTIONS.exclusive():  # allocation and kernel loading: no other thread may be capturing
         loop = ClosedLoop(run, B, episodes, backend, plant, [ep.seed for ep in episodes])
         loop.start(list(range(B)), episodes, list(range(B)))
-    results: dict[int, EpisodeResult] = {}
     fingerprint = job_fingerprint(cfg, episodes) if checkpoint is not None else ""
     saved = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     if saved is not None:
         with CUDA_SECTIONS.exclusive():  # copies onto the device: not while another thread captures
             loop.restore(saved, lambda i: episodes[i])
-    return _drive_lockstep(loop, run, results, progress, checkpoint, checkpoint_every_s, fingerprint, stop, B)
+    return _drive_lockstep(loop, run, progress, checkpoint, checkpoint_every_s, fingerprint, stop, B)
 
 
-def _drive_lockstep(loop: ClosedLoop, run: Run, results: dict, progress, checkpoint, checkpoint_every_s: float,
+def _drive_lockstep(loop: ClosedLoop, run: Run, progress, checkpoint, checkpoint_every_s: float,
                     fingerprint: str, stop: StopSignals | None, B: int) -> list[EpisodeResult]:
     cfg = run.cfg
     last_save = time.monotonic()
@@ -148,8 +147,7 @@ def _drive_lockstep(loop: ClosedLoop, run: Run, results: dict, progress, checkpo
                     save_checkpoint(checkpoint, fingerprint, loop.capture())
                     last_save = time.monotonic()
         # the slots' results once the batch is done: a lockstep batch reports all its episodes together
-        for slot, result in zip(pending, loop.finish(pending)):
-            results[slot] = result
+        results = dict(zip(pending, loop.finish(pending)))
     finally:
         set_torch_threads(previous_threads)
         with CUDA_SECTIONS.exclusive():

@@ -82,21 +82,15 @@ class ClosedLoop:
         self.step_index = 0  # the next control step (the loop's clock; each slot counts its own from its start)
         self.first_step = 0  # the first step of this process: it captures graphs and loads kernels
         self.last_plan_s = 0.0  # the timed planning iteration of the last step (0 where none started)
-        initial = self.controllers_initial().expand(self.S, H, m)
-        self.realtime = RealtimeLoop(run.latency, cfg.realtime.plan_from, cfg.task.control_period, initial,
+        # a free slot's executed plan is never applied; `start` gives each episode its controller's
+        self.realtime = RealtimeLoop(run.latency, cfg.realtime.plan_from, cfg.task.control_period,
+                                     torch.zeros(self.S, H, m, **like),
                                      sent_offset=cfg.mppi.assumed_delay_steps)
         # a stream no episode owns: rows that sit out a round draw from it (see `_plan`)
         self._scratch = torch.Generator(device=self.device).manual_seed(0)
         self._sync = torch.cuda.current_stream(self.device).synchronize if self.device.type == "cuda" else (lambda: None)
 
     # ------------------------------------------------------------------ slots
-
-    def controllers_initial(self) -> torch.Tensor:
-        """(H, m) the clipped initial nominal an episode executes until its first plan lands."""
-        group = next(iter(self.groups.values()))
-        probe = group.controller
-        trajectory = torch.as_tensor(self.run.initial_nominal()).expand(self.horizon, probe.sampler.action_dim)
-        return probe.sampler.clip(trajectory.clone())
 
     def can_start(self) -> bool:
         """Whether episodes may start at the coming control step: only where a plan starts, so that
@@ -167,7 +161,7 @@ class ClosedLoop:
         like = self.like
         references = [torch.as_tensor(refs[k], **like) for k in ("joint_ref", "goal_pos", "quat_ref", "base_vel_ref")]
         self.cost.set_reference(*references)
-        launch = self._launch(active_t, references)
+        launch = self._launch(references)
         sigma = torch.as_tensor(refs["sigma"], **like)
         qpos, qvel = qpos.to(**like), qvel.to(**like)
         groups = [g for g in self.groups.values() if g.slots]
@@ -198,14 +192,14 @@ class ClosedLoop:
             trajectory[group.index] = group.controller.nominal_trajectory()
         return trajectory
 
-    def _launch(self, active_t: torch.Tensor, references: list[torch.Tensor]):
+    def _launch(self, references: list[torch.Tensor]):
         """Which worlds this plan rolls out: all S slots' (None), or, once the episodes in flight
         fit a smaller launch, their rows (R,) padded to that launch's size with a backend and cost of
         that size. The CPU backend steps exactly the rows in flight; the Warp backend keeps one
         graph for each of S, S/2, S/4, ... (built on first use), so that an emptying pool's tail
         does not simulate its idle slots."""
-        rows = torch.nonzero(active_t).squeeze(1)
-        count = len(rows)
+        in_flight = np.nonzero(self.active)[0]  # read on the host: no device sync in the planning iteration
+        count = len(in_flight)
         if count == 0 or count == self.S:
             return None
         if self.run.cfg.backend.name == "cpu":
@@ -222,6 +216,7 @@ class ClosedLoop:
             backend = self.backend if self.run.cfg.backend.name == "cpu" else self.run.backend(size, self.controls.shape[1])
             self._launches[size] = (backend, self.run.cost(size))
         backend, cost = self._launches[size]
+        rows = torch.from_numpy(in_flight).to(self.device)
         index = torch.cat([rows, rows[:1].expand(size - count)]) if size > count else rows
         cost.set_reference(*(r[index] for r in references))
         return rows, index, backend, cost
